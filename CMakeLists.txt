@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.22)
+project(granular VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the engine is useless at -O0 and the tests run physics scenes.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GRANULAR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRANULAR_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GRANULAR_NATIVE "Compile for this host's CPU (-march=native); results then differ across hosts" OFF)
+
+# -ffp-contract=off: no fused multiply-add contraction, so a run gives bit-identical results
+# on every x86-64 host that builds the same source (a run may resume on another worker).
+set(GRANULAR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+add_compile_options(-ffp-contract=off)
+if(GRANULAR_NATIVE)
+  add_compile_options(-march=native)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(CLI11 QUIET)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(solver)
+add_subdirectory(worker)
+
+if(GRANULAR_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(GRANULAR_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

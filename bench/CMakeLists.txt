@@ -1,0 +1,7 @@
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE solver benchmark::benchmark benchmark::benchmark_main)
+  target_compile_options(${name} PRIVATE ${GRANULAR_WARNINGS})
+endforeach()

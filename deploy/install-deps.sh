@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package that granular's build, tests and benchmarks need.
+# Idempotent: packages already present are left as they are, so it is safe to run twice.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev          # small dense linear algebra in the engine
+  libspdlog-dev          # logging (levels, sinks)
+  libgtest-dev libgmock-dev   # unit, physics and integration tests
+  libbenchmark-dev       # micro-benchmarks in bench/
+  libcli11-dev           # command-line parsing of every executable
+  nlohmann-json3-dev     # JSON summaries printed by the demo and the tools
+  clang-format           # the committed .clang-format
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

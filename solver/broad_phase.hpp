@@ -1,0 +1,54 @@
+// Broad phase: all pairs of axis-aligned boxes that overlap, for boxes of very different sizes.
+//
+// A uniform grid whose cell is about the size of a typical box (not of the largest one); a box
+// is inserted in every cell it covers, so a large or elongated grain costs a few cells instead
+// of making every cell large. A pair is reported once, from the cell that holds the lower-left
+// corner of the intersection of the two boxes. The grid wraps in x when a period is given.
+// All storage is kept between calls, so a rebuild allocates nothing once sizes are stable.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "aabb.hpp"
+#include "periodic.hpp"
+
+namespace granular {
+
+struct BroadPair {
+  std::uint32_t i, j;  // i < j, indices into the box array
+};
+
+class BroadPhase {
+ public:
+  // Replaces pairs() by every pair (i < j) of boxes that overlap (touching counts), with x
+  // taken modulo period.length when the period is active. Pairs come out sorted by (i, j).
+  // Precondition with a period: every box is narrower than half the period (checked; throws
+  // std::invalid_argument naming the box otherwise).
+  void find_pairs(std::span<const Aabb> boxes, const Period& period);
+
+  const std::vector<BroadPair>& pairs() const { return pairs_; }
+
+  // Cell edge used by the last call (for tests and benchmarks).
+  double cell_size() const { return cell_size_; }
+
+ private:
+  struct Grid;
+  Grid make_grid(std::size_t n, double size_sum, double x_min, double x_max, double y_min,
+                 double y_max, const Period& period) const;
+  template <bool kPeriodic>
+  void build(std::span<const Aabb> boxes, const Grid& g);
+  template <bool kPeriodic>
+  void collect(std::span<const Aabb> boxes, const Grid& g);
+
+  std::vector<BroadPair> pairs_;
+  std::vector<std::uint32_t> cell_start_;  // prefix sums of per-cell counts
+  std::vector<std::uint32_t> cell_items_;  // box indices, grouped by cell
+  std::vector<std::int32_t> box_cx0_, box_cy0_, box_cx1_, box_cy1_;  // unwrapped cell ranges
+  double cell_size_ = 0.0;
+};
+
+}  // namespace granular

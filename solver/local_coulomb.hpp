@@ -1,0 +1,79 @@
+// The exact solution of one 2D contact: Signorini (unilateral) and Coulomb (friction) laws for
+// a rigid, perfectly inelastic contact, given the contact's 2x2 Delassus block W.
+//
+// Unknown: the impulse r = (rn, rt). The local velocity it produces is w = wf + W r, where wf
+// is the velocity the contact would have with r = 0 (plus the gap term of nlgs.hpp). Find r
+// such that
+//   Signorini:  wn >= 0, rn >= 0, wn rn = 0
+//   Coulomb:    |rt| <= mu rn; |rt| < mu rn => wt = 0; |rt| = mu rn => rt = -mu rn sign(wt)
+// In 2D the Coulomb cone has only three kinds of points, so the solution is found by trying
+// them in turn: no contact (r = 0, valid when wfn >= 0), sticking (w = 0, valid inside the
+// cone), and sliding in either direction (rt = s mu rn, wn = 0, valid when rn >= 0 and the
+// slip opposes rt).
+#pragma once
+
+#include <cmath>
+
+namespace granular {
+
+// The Delassus block of one contact and its inverse. det is kept so a rank-deficient block
+// (e.g. two bodies that share one free axis) falls back to the sliding branches.
+struct Delassus {
+  double nn, nt, tt;           // W
+  double inv_nn, inv_nt, inv_tt;  // W^-1 (valid when invertible)
+  bool invertible;
+};
+
+inline Delassus make_delassus(double nn, double nt, double tt) {
+  Delassus w{nn, nt, tt, 0.0, 0.0, 0.0, false};
+  const double det = nn * tt - nt * nt;
+  // Relative threshold: a block that is singular up to round-off has no sticking solution to
+  // trust; friction then acts through the sliding branches only.
+  if (det > 1e-12 * nn * tt && det > 0.0) {
+    w.inv_nn = tt / det;
+    w.inv_nt = -nt / det;
+    w.inv_tt = nn / det;
+    w.invertible = true;
+  }
+  return w;
+}
+
+// Solves for (rn, rt) given the free local velocity (wfn, wft).
+inline void solve_coulomb(const Delassus& w, double mu, double wfn, double wft, double& rn,
+                          double& rt) {
+  if (wfn >= 0.0) {  // separating or at rest: no reaction needed
+    rn = 0.0;
+    rt = 0.0;
+    return;
+  }
+  if (w.invertible) {
+    const double sn = -(w.inv_nn * wfn + w.inv_nt * wft);
+    const double st = -(w.inv_nt * wfn + w.inv_tt * wft);
+    if (sn >= 0.0 && std::abs(st) <= mu * sn) {
+      rn = sn;
+      rt = st;
+      return;
+    }
+  }
+  // Sliding: rt = s mu rn and wn = 0 give rn = -wfn / (Wnn + s mu Wnt). The slip velocity
+  // wt = wft + Wnt rn + Wtt rt must oppose rt, i.e. s wt <= 0. With Wnt = 0 (the usual case)
+  // exactly one sign satisfies it; s is tried first in the direction that opposes wft.
+  const double s0 = wft > 0.0 ? -1.0 : 1.0;
+  for (double s : {s0, -s0}) {
+    const double den = w.nn + s * mu * w.nt;
+    if (!(den > 0.0)) continue;
+    const double n = -wfn / den;
+    const double t = s * mu * n;
+    const double slip = wft + w.nt * n + w.tt * t;
+    if (s * slip <= 1e-14 * (std::abs(wft) + std::abs(wfn))) {
+      rn = n;
+      rt = t;
+      return;
+    }
+  }
+  // Not reached for a positive definite block; keep a frictionless impulse as a safe answer.
+  rn = -wfn / w.nn;
+  rt = 0.0;
+}
+
+}  // namespace granular

@@ -1,0 +1,107 @@
+// The world: bodies, contactors, walls and the Moreau-Jean time stepping that moves them.
+//
+// One step (world.cpp):
+//   1. contactor poses from the body poses;
+//   2. candidate pairs (neighbour_list.hpp), rebuilt only when no longer valid;
+//   3. contact points of this step (contact_set.hpp), warm-started from the last step by key;
+//   4. free velocities v_free = v + dt M^-1 (F + m g) on free axes, the imposed velocity on
+//      imposed ones;
+//   5. NLGS on the contact impulses (nlgs.hpp): v = v_free + M^-1 H r;
+//   6. positions q += dt ((1 - theta) v_start + theta v_end), x wrapped into the period.
+//
+// Units are whatever the caller uses; the study protocols use grain size 1, density 1 and
+// pressure 1.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "solver/bodies.hpp"
+#include "solver/contact_set.hpp"
+#include "solver/diagnostics.hpp"
+#include "solver/neighbour_list.hpp"
+#include "solver/nlgs.hpp"
+#include "solver/settings.hpp"
+
+namespace granular {
+
+// One contact as handed out for output and analysis: forces (impulse / dt), world geometry.
+struct ContactRecord {
+  ContactorId a, b;  // the normal points from a to b
+  BodyId body_a, body_b;
+  std::uint8_t feature;
+  Vec2 point;
+  Vec2 normal;
+  double gap;
+  double fn, ft;  // force on b along normal and tangent perp(normal); the opposite on a
+  Vec2 branch;    // centre of b (minimum image) minus centre of a; zero for wall contacts
+};
+
+class World {
+ public:
+  // Throws std::invalid_argument (naming the value) if the settings are invalid.
+  explicit World(const Settings& settings);
+
+  // --- building the scene -------------------------------------------------------------------
+  // A grain: disk (lambda = 1) or RCR of size d, elongation lambda, at angle (of its core axis).
+  BodyId add_grain(const Vec2& position, double angle, double d, double lambda,
+                   int material = 0, double density = 1.0);
+  // A flat wall y = level; side +1 holds grains above it, -1 below. Its mass counts only
+  // on axes left free; by default every axis is imposed at zero velocity (a fixed wall).
+  BodyId add_wall(double level, int side, double mass, int material = 0);
+  // Glues `grain`'s contactors onto `target` (e.g. a wall): they move as one rigid body from
+  // now on; the target's centre of mass and inertia are recomputed. The grain body keeps its
+  // id but carries nothing afterwards.
+  void attach(BodyId grain, BodyId target);
+
+  void set_dof(BodyId body, Axis axis, DofMode mode, double imposed_velocity = 0.0);
+  void set_force(BodyId body, Axis axis, double force);
+  void set_velocity(BodyId body, const Vec2& v, double angular);
+  void set_period_length(double length);
+  void set_settings(const Settings& settings);
+
+  // --- stepping -----------------------------------------------------------------------------
+  StepReport step();
+
+  // --- reading the state --------------------------------------------------------------------
+  const Settings& settings() const { return settings_; }
+  const BodyTable& bodies() const { return bodies_; }
+  const ContactorTable& contactors() const { return contactors_; }
+  const RunStats& stats() const { return stats_; }
+  const StepReport& last_report() const { return last_; }
+  double time() const { return time_; }
+  double dmin() const { return dmin_; }
+  bool has_rcr() const { return has_rcr_; }
+  std::size_t contact_count() const { return contacts_.size(); }
+
+  // Assembled only when asked (the stepping itself never builds these).
+  void contact_records(std::vector<ContactRecord>& out) const;
+
+ private:
+  BodyId add_body(const Vec2& position, double angle, double mass, double inertia);
+  ContactorId add_contactor(BodyId body, ShapeKind kind, double radius, double half_length,
+                            int material, int side);
+  void refresh_contactor_poses();
+  void build_rows();
+  void integrate_positions();
+  double kinetic_energy() const;
+
+  Settings settings_;
+  Period period_;
+  BodyTable bodies_;
+  ContactorTable contactors_;
+  NeighbourList neighbours_;
+  ContactList contacts_, previous_;
+  std::vector<SolverBody> solver_bodies_;
+  std::vector<SolverRow> rows_;
+  std::vector<Vec2> start_velocity_;
+  std::vector<double> start_angular_;
+  StepReport last_;
+  RunStats stats_;
+  double time_ = 0.0;
+  double dmin_ = 0.0;
+  bool has_rcr_ = false;
+  bool topology_changed_ = true;
+};
+
+}  // namespace granular
