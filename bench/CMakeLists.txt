@@ -1,7 +1,16 @@
-file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
-foreach(src ${bench_sources})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE solver benchmark::benchmark benchmark::benchmark_main)
-  target_compile_options(${name} PRIVATE ${GRANULAR_WARNINGS})
+add_library(bench_support STATIC dense_packing.cpp)
+target_link_libraries(bench_support PUBLIC solver)
+target_compile_options(bench_support PRIVATE ${GRANULAR_WARNINGS})
+
+# engine_bench has its own main (logging set-up); the others use benchmark_main.
+add_executable(engine_bench engine_bench.cpp)
+target_link_libraries(engine_bench PRIVATE bench_support benchmark::benchmark)
+target_compile_options(engine_bench PRIVATE ${GRANULAR_WARNINGS})
+
+foreach(name broad_phase_bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE solver benchmark::benchmark benchmark::benchmark_main)
+    target_compile_options(${name} PRIVATE ${GRANULAR_WARNINGS})
+  endif()
 endforeach()

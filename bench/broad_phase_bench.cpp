@@ -1,7 +1,10 @@
-// Broad phase on dense polydisperse samples: bounding boxes of randomly placed, randomly
-// oriented capsules, sizes uniform by area over a size ratio of 19, elongation up to 5.
+// Broad phase on dense polydisperse samples: bounding boxes of randomly placed (so possibly
+// overlapping), randomly oriented capsules covering 85% of the area, sizes uniform by area
+// over a size ratio of 19, elongation up to 5. The boxes are numbered in random spatial
+// order, the worst case for memory locality. "per_box" is the time per call over the box count.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>

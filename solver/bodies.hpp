@@ -52,9 +52,9 @@ struct ContactorTable {
   std::vector<Vec2> offset;         // from the body's centre of mass, body frame
   std::vector<double> angle_offset;
   std::vector<int> material;
-  std::vector<int> wall_side;   // walls: +1 grains above, -1 grains below
-  std::vector<BodyId> body;     // carrying body
-  std::vector<BodyId> origin;   // the body the contactor was created with (its grain id)
+  std::vector<int> wall_side;  // walls: +1 grains above, -1 grains below
+  std::vector<BodyId> body;    // carrying body
+  std::vector<BodyId> origin;  // the body the contactor was created with (its grain id)
 
   // World pose, refreshed before every detection.
   std::vector<Vec2> centre;  // x wrapped into the period when there is one

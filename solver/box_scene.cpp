@@ -41,7 +41,9 @@ BoxScene build_box_scene(const BoxSceneOptions& o, Settings settings) {
     const double d = dmin + (dmax - dmin) * uni(rng);
     const double lambda = lambda_of(d);
     if (uni(rng) * inv_area_max > 1.0 / rcr_area(d, lambda)) continue;
-    specs.push_back({d, lambda, std::numbers::pi * uni(rng)});
+    // Nearly flat, pointing either way.
+    const double tilt = 0.1 * (uni(rng) - 0.5) + (uni(rng) < 0.5 ? 0.0 : std::numbers::pi);
+    specs.push_back({d, lambda, tilt});
     area += rcr_area(d, lambda);
   }
 
@@ -54,23 +56,50 @@ BoxScene build_box_scene(const BoxSceneOptions& o, Settings settings) {
   BoxScene scene{World(settings), 0, 0, period, area};
   World& w = scene.world;
 
+  // Rows of grains of similar height, so the layout is already fairly dense and compression
+  // is short and gentle; the rows are then stacked in random order so sizes are mixed at the
+  // scale of a few rows. Grains lie nearly flat (random tilt below 0.05 rad, either way round).
+  std::sort(specs.begin(), specs.end(),
+            [](const GrainSpec& a, const GrainSpec& b) { return a.d > b.d; });
+  const double gap = 0.02;
+  struct Row {
+    std::size_t first, last;
+    double height;
+  };
+  std::vector<Row> rows;
+  {
+    double x = 0.0;
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      const GrainSpec& g = specs[i];
+      const double h = 0.5 * (g.lambda - 1.0) * g.d, r = 0.5 * g.d;
+      const double bx = std::abs(std::cos(g.angle)) * h + r,
+                   by = std::abs(std::sin(g.angle)) * h + r;
+      if (rows.empty() || x + 2.0 * bx + gap > period) {
+        rows.push_back({i, i, 0.0});
+        x = 0.0;
+      }
+      rows.back().last = i + 1;
+      rows.back().height = std::max(rows.back().height, 2.0 * by);
+      x += 2.0 * bx + gap;
+    }
+  }
+  std::shuffle(rows.begin(), rows.end(), rng);
+
   const double wall_mass = o.wall_mass_ratio * area;
   scene.bottom = w.add_wall(0.0, +1, wall_mass);
-  const double gap = 0.05;
-  double x = 0.0, y = gap, row_height = 0.0;
-  for (const GrainSpec& g : specs) {
-    const double h = 0.5 * (g.lambda - 1.0) * g.d, r = 0.5 * g.d;
-    const double bx = std::abs(std::cos(g.angle)) * h + r, by = std::abs(std::sin(g.angle)) * h + r;
-    if (x + 2.0 * bx + gap > period) {
-      x = 0.0;
-      y += row_height + gap;
-      row_height = 0.0;
+  double y = gap;
+  for (const Row& row : rows) {
+    double x = 0.0;
+    for (std::size_t i = row.first; i < row.last; ++i) {
+      const GrainSpec& g = specs[i];
+      const double h = 0.5 * (g.lambda - 1.0) * g.d, r = 0.5 * g.d;
+      const double bx = std::abs(std::cos(g.angle)) * h + r;
+      w.add_grain(Vec2(x + bx + 0.5 * gap, y + 0.5 * row.height), g.angle, g.d, g.lambda);
+      x += 2.0 * bx + gap;
     }
-    w.add_grain(Vec2(x + bx + 0.5 * gap, y + by), g.angle, g.d, g.lambda);
-    x += 2.0 * bx + gap;
-    row_height = std::max(row_height, 2.0 * by);
+    y += row.height + gap;
   }
-  const double top_level = y + row_height + gap;
+  const double top_level = y;
   scene.top = w.add_wall(top_level, -1, wall_mass);
   w.set_dof(scene.top, kY, DofMode::Free);
   w.set_force(scene.top, kY, -o.pressure * period);

@@ -1,12 +1,11 @@
 // A ready-made scene for demos, benchmarks and tests: grains of a polydisperse, elongated mix
 // in a box periodic in x, between a fixed bottom wall and a top wall pushed down by a pressure.
 //
-// The grains are laid out without overlap in rows (each at a random angle, advanced by its
-// box width), then `compress` lets the top wall push them into a dense packing and `shear`
-// drives the top wall sideways. Sizes are uniform by area between dmin = dmean (1 - S) and
-// dmax = dmean (1 + S); the elongation grows linearly with size from lambda_min to lambda_max
-// (the study's case A). The study protocols of the samples issue build their own samples; this
-// is a fixture, kept small and deterministic.
+// The grains are laid out without overlap in rows of similar sizes, nearly flat; stepping the
+// world then lets the top wall push them into a dense packing. Sizes are uniform by area between
+// dmin = dmean (1 - S) and dmax = dmean (1 + S); the elongation grows linearly with size from
+// lambda_min to lambda_max (the study's case A). The study protocols of the samples issue build
+// their own samples; this is a fixture, kept small and deterministic.
 #pragma once
 
 #include <cstdint>
@@ -22,8 +21,8 @@ struct BoxSceneOptions {
   double lambda_max = 5.0;
   double friction = 0.4;
   double pressure = 1.0;
-  double aspect = 1.0;  // period length / expected packed height
-  double wall_mass_ratio = 0.05;  // mass of each wall / total grain mass (density 1)
+  double aspect = 1.0;           // period length / expected packed height
+  double wall_mass_ratio = 1.0;  // mass of each wall / total grain mass (density 1)
   std::uint64_t seed = 1;
 };
 

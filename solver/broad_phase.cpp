@@ -1,3 +1,22 @@
+// Broad phase implementation notes.
+//
+// Overlap rule, reproduced bit for bit by the brute-force reference in the tests: closed
+// intervals in x and y. With a period, the box with the smaller lo_x is moved up by the whole
+// number of periods nearest to the lo_x difference before comparing; moving the lower box
+// (rather than "box j") makes the rounding independent of the order of the two boxes, which
+// lets the pair loop test them in whatever order they sit in a cell.
+//
+// Grid: every box is in every cell its integer cell range covers. The range is computed once
+// per box, and the dedup rule (report from the cell holding the lower-left cell of the
+// intersection) compares only those integers, so each pair is reported exactly once. With a
+// period, ranges are widened by a rounding bound (see make_grid) so that the floating-point
+// overlap test never accepts a pair whose ranges miss each other.
+//
+// Speed: boxes are copied in cell order (locality whatever the caller's numbering), each
+// cell's list is split into runs so that pairs the dedup rule would reject are never
+// visited, and the pair test is branch-free (whether a candidate passes is close to a coin
+// toss, so branches were mispredicted constantly). Output order comes from two counting
+// sorts.
 #include "broad_phase.hpp"
 
 #include <algorithm>
@@ -6,7 +25,6 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
-#include <string>
 
 namespace granular {
 namespace {
@@ -14,6 +32,9 @@ namespace {
 // Cell indices are stored as int32; a periodic box this many cells from the origin is refused
 // rather than silently wrapped.
 constexpr double kMaxCellIndex = 1073741824.0;  // 2^30
+
+// Each cell's list is kept as four runs (see build).
+constexpr std::size_t kRuns = 4;
 
 // Grids with more cells than this many times the box count waste time clearing counts.
 constexpr double kMaxCellsPerBox = 4.0;
@@ -25,9 +46,20 @@ inline std::int32_t floor_int(double v) {
   return t - static_cast<std::int32_t>(v < static_cast<double>(t));
 }
 
-inline std::int32_t wrap_index(std::int64_t u, std::int32_t n) {
-  const auto r = static_cast<std::int32_t>(u % n);
-  return r < 0 ? r + n : r;
+// Column u of the unwrapped grid as col + wraps * n with col in [0, n). Boxes lie mostly
+// within one period of the origin; the division (tens of cycles) is for the others.
+struct Column {
+  std::int32_t col, wraps;
+};
+inline Column split_column(std::int32_t u, std::int32_t n) {
+  if (u >= 0 && u < n) return {u, 0};
+  if (u < 0 && u >= -n) return {u + n, -1};
+  std::int32_t wraps = u / n, col = u % n;
+  if (col < 0) {
+    col += n;
+    --wraps;
+  }
+  return {col, wraps};
 }
 
 [[noreturn]] void throw_bad_box(std::size_t i, const Aabb& b) {
@@ -90,6 +122,10 @@ void BroadPhase::find_pairs(std::span<const Aabb> boxes, const Period& period) {
     y_max = std::max(y_max, b.hi_y);
   }
 
+  if (!std::isfinite(x_max - x_min) || !std::isfinite(y_max - y_min)) {
+    throw std::invalid_argument("BroadPhase: the boxes span more than a double can hold");
+  }
+
   const Grid g = make_grid(n, size_sum, x_min, x_max, y_min, y_max, period);
   if (periodic) {
     // Monotone in x, so the extreme boxes bound every cell index.
@@ -106,10 +142,10 @@ void BroadPhase::find_pairs(std::span<const Aabb> boxes, const Period& period) {
 
   if (periodic) {
     build<true>(boxes, g);
-    collect<true>(boxes, g);
+    collect<true>(n, g);
   } else {
     build<false>(boxes, g);
-    collect<false>(boxes, g);
+    collect<false>(n, g);
   }
   cell_size_ = g.cell_y;
 }
@@ -173,7 +209,8 @@ void BroadPhase::build(std::span<const Aabb> boxes, const Grid& g) {
   box_cy0_.resize(n);
   box_cx1_.resize(n);
   box_cy1_.resize(n);
-  cell_start_.assign(n_cells + 1, 0);
+  cell_start_.assign(kRuns * n_cells + 1, 0);
+  home_start_.assign(n_cells + 1, 0);
 
   const auto clamp_cell = [](double v, std::int32_t count) {
     // Clamping in double first keeps the conversion defined for any finite v.
@@ -196,116 +233,164 @@ void BroadPhase::build(std::span<const Aabb> boxes, const Grid& g) {
     box_cx1_[i] = cx1;
     box_cy0_[i] = cy0;
     box_cy1_[i] = cy1;
+    const std::int32_t col0 = kPeriodic ? split_column(cx0, g.nx).col : cx0;
+    ++home_start_[static_cast<std::size_t>(cy0) * g.nx + col0];
     // A range of nx or more unwrapped cells covers every column; each column once.
     const std::int32_t span_x = std::min(cx1 - cx0 + 1, g.nx);
-    const std::int32_t first_x = kPeriodic ? wrap_index(cx0, g.nx) : cx0;
-    for (std::int32_t cy = cy0; cy <= cy1; ++cy) {
-      std::uint32_t* row = cell_start_.data() + static_cast<std::size_t>(cy) * g.nx;
-      std::int32_t cx = first_x;
-      for (std::int32_t s = 0; s < span_x; ++s) {
-        ++row[cx];
-        if (++cx == g.nx) cx = 0;
-      }
-    }
     total += static_cast<std::uint64_t>(span_x) * static_cast<std::uint64_t>(cy1 - cy0 + 1);
   }
   if (total > std::numeric_limits<std::uint32_t>::max()) {
     throw std::length_error("BroadPhase: more box-cell entries than 32-bit offsets can hold");
   }
 
-  // Inclusive prefix sums, then filling by pre-decrement turns each entry into its cell's
-  // start; filling in decreasing box order leaves every cell sorted by increasing index,
-  // which the pair loop relies on.
+  // Boxes are copied in the row-major order of their lower-left cell: boxes that share cells
+  // then sit close together in memory, whatever order the caller numbers them in, so the
+  // pair loop below stays in cache. (Reading the caller's boxes by index made every
+  // candidate a cache miss once the boxes outgrew L2.)
   std::uint32_t run = 0;
   for (std::size_t c = 0; c < n_cells; ++c) {
-    run += cell_start_[c];
-    cell_start_[c] = run;
+    const std::uint32_t count = home_start_[c];
+    home_start_[c] = run;
+    run += count;
   }
-  cell_start_[n_cells] = run;
-  cell_items_.resize(run);
-  for (std::size_t i = n; i-- > 0;) {
-    const std::int32_t span_x = std::min(box_cx1_[i] - box_cx0_[i] + 1, g.nx);
-    const std::int32_t first_x = kPeriodic ? wrap_index(box_cx0_[i], g.nx) : box_cx0_[i];
-    for (std::int32_t cy = box_cy0_[i]; cy <= box_cy1_[i]; ++cy) {
-      std::uint32_t* row = cell_start_.data() + static_cast<std::size_t>(cy) * g.nx;
-      std::int32_t cx = first_x;
-      for (std::int32_t s = 0; s < span_x; ++s) {
-        cell_items_[--row[cx]] = static_cast<std::uint32_t>(i);
+  entries_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t cx0 = box_cx0_[i], cy0 = box_cy0_[i];
+    const Column c = kPeriodic ? split_column(cx0, g.nx) : Column{cx0, 0};
+    const std::int32_t span_x = std::min(box_cx1_[i] - cx0 + 1, g.nx);
+    entries_[home_start_[static_cast<std::size_t>(cy0) * g.nx + c.col]++] = {
+        boxes[i], c.col, c.wraps, cy0, box_cy1_[i], span_x, static_cast<std::uint32_t>(i)};
+  }
+
+  // Cell lists hold positions in entries_. Each cell is split in four runs by whether the box
+  // starts in the cell's row and in its column: a pair is reported only from the cell where
+  // the later-starting box starts, in x and in y, so runs that cannot pair are never scanned.
+  // The fill walks entries_ in order, so it writes the cell lists nearly in order too.
+  const auto for_each_cell = [&g](const Entry& e, auto&& visit) {
+    for (std::int32_t cy = e.cy0; cy <= e.cy1; ++cy) {
+      const std::size_t row = static_cast<std::size_t>(cy) * g.nx;
+      std::int32_t cx = e.col0;
+      for (std::int32_t k = 0; k < e.span_x; ++k) {
+        visit(kRuns * (row + cx) + (k != 0) + 2 * (cy != e.cy0));
         if (++cx == g.nx) cx = 0;
       }
     }
+  };
+  for (const Entry& e : entries_) {
+    for_each_cell(e, [&](std::size_t run_index) { ++cell_start_[run_index]; });
+  }
+  run = 0;
+  for (std::size_t c = 0; c < kRuns * n_cells; ++c) {
+    run += cell_start_[c];
+    cell_start_[c] = run;
+  }
+  cell_start_[kRuns * n_cells] = run;
+  cell_items_.resize(run);
+  for (std::size_t pos = n; pos-- > 0;) {
+    for_each_cell(entries_[pos], [&](std::size_t run_index) {
+      cell_items_[--cell_start_[run_index]] = static_cast<std::uint32_t>(pos);
+    });
   }
 }
 
 template <bool kPeriodic>
-void BroadPhase::collect(std::span<const Aabb> boxes, const Grid& g) {
-  pairs_.clear();
-  const std::size_t n = boxes.size();
+void BroadPhase::collect(std::size_t n, const Grid& g) {
   const std::uint32_t* items = cell_items_.data();
-  const std::int32_t* cx0s = box_cx0_.data();
-  const std::int32_t* cy0s = box_cy0_.data();
+  const Entry* entries = entries_.data();
+  std::size_t kept = 0;
 
-  // Box-major order makes the output sorted by i for free; only the few j of one i need
-  // sorting, instead of sorting every pair at the end.
-  for (std::size_t i = 0; i < n; ++i) {
-    const Aabb a = boxes[i];
-    const auto ui = static_cast<std::uint32_t>(i);
-    const std::int32_t cx0_i = cx0s[i], cy0_i = cy0s[i];
-    const std::size_t group = pairs_.size();
-    const std::int32_t span_x = std::min(box_cx1_[i] - cx0_i + 1, g.nx);
-    const std::int32_t first_x = kPeriodic ? wrap_index(cx0_i, g.nx) : cx0_i;
-    for (std::int32_t cy = cy0_i; cy <= box_cy1_[i]; ++cy) {
-      const std::uint32_t* row = cell_start_.data() + static_cast<std::size_t>(cy) * g.nx;
-      std::int32_t cx = first_x;
-      for (std::int32_t s = 0; s < span_x; ++s) {
-        const std::uint32_t begin = row[cx];
-        // Cells are sorted by index: walking down from the end visits exactly the j > i.
-        for (std::uint32_t p = row[cx + 1]; p > begin;) {
-          const std::uint32_t j = items[--p];
-          if (j <= ui) break;
-          // Report only from the row, then the column, of the intersection's lower-left cell.
-          if (std::max(cy0_i, cy0s[j]) != cy) continue;
-          const Aabb& b = boxes[j];
-          if (a.lo_y > b.hi_y || b.lo_y > a.hi_y) continue;
-          if constexpr (kPeriodic) {
-            // Image of j nearest to i, by the minimum image of lo_i - lo_j: with both boxes
-            // narrower than half the period no other image can overlap. Below half a period
-            // nearbyint would return 0, so the shortcut gives the same shift bit for bit.
-            const double t = a.lo_x - b.lo_x;
-            double shift = 0.0;
-            std::int64_t k = 0;
-            if (std::abs(t) > g.half) {
-              const double r = std::nearbyint(t / g.length);
-              shift = g.length * r;
-              k = static_cast<std::int64_t>(r);
-            }
-            if (a.lo_x > b.hi_x + shift || b.lo_x + shift > a.hi_x) continue;
-            const std::int64_t first = std::max<std::int64_t>(cx0_i, cx0s[j] + k * g.nx);
-            if (wrap_index(first, g.nx) != cx) continue;
+  // Tests e against the boxes at positions [first, last) of cell column cx. Whether a
+  // candidate overlaps is close to a coin toss, so every test is folded into one flag without
+  // branching: mispredictions dominated an earlier, branching version.
+  const auto scan = [&](const Entry& e, const std::uint32_t* first, const std::uint32_t* last,
+                        std::int32_t cx) {
+    const double e_lo_x = e.box.lo_x, e_hi_x = e.box.hi_x;
+    const double e_lo_y = e.box.lo_y, e_hi_y = e.box.hi_y;
+    const std::int32_t e_col0 = e.col0, e_wraps = e.wraps;
+    const std::uint32_t e_index = e.index;
+    // Pairs are written unconditionally and kept by advancing the count, so the buffer needs
+    // room for every candidate of this scan beyond what has been kept so far.
+    const auto room = static_cast<std::size_t>(last - first);
+    if (pair_scratch_.size() < kept + room) pair_scratch_.resize(2 * (kept + room));
+    BroadPair* const out = pair_scratch_.data();
+    for (const std::uint32_t* q = first; q != last; ++q) {
+      const Entry& f = entries[*q];
+      // Every test is symmetric in e and f, bit for bit, so which of the two has the smaller
+      // index (a coin toss here) never needs a branch.
+      bool keep = (e_lo_y <= f.box.hi_y) & (f.box.lo_y <= e_hi_y);
+      if constexpr (kPeriodic) {
+        double lo_e = e_lo_x, hi_e = e_hi_x, lo_f = f.box.lo_x, hi_f = f.box.hi_x;
+        std::int32_t k = 0;  // f is compared at its image k periods away
+        const double t = lo_e - lo_f;
+        // Within half a period nearbyint(|t| / length) is 0, so skipping it is exact.
+        if (std::abs(t) > g.half) [[unlikely]] {
+          const double r = std::nearbyint(std::abs(t) / g.length);
+          const double shift = g.length * r;
+          if (t > 0.0) {
+            lo_f += shift;
+            hi_f += shift;
+            k = static_cast<std::int32_t>(r);
           } else {
-            if (a.lo_x > b.hi_x || b.lo_x > a.hi_x) continue;
-            if (std::max(cx0_i, cx0s[j]) != cx) continue;
+            lo_e += shift;
+            hi_e += shift;
+            k = -static_cast<std::int32_t>(r);
           }
-          pairs_.push_back({ui, j});
         }
-        if (++cx == g.nx) cx = 0;
+        keep &= (lo_e <= hi_f) & (lo_f <= hi_e);
+        // The runs guarantee that one of the two starts in column cx; the wrap counts tell
+        // whether that one is the later start, max(cx0_e, cx0_f + k nx) with cx0 = col0 +
+        // wraps nx. Bit operations only: compilers turn std::max here into a branch.
+        const std::int32_t dw = e_wraps - (f.wraps + k);
+        const bool e_later = (dw > 0) | ((dw == 0) & (e_col0 >= f.col0));
+        keep &= (e_later & (e_col0 == cx)) | (!e_later & (f.col0 == cx));
+      } else {
+        keep &= (e_lo_x <= f.box.hi_x) & (f.box.lo_x <= e_hi_x);
       }
+      // min and max by masking, for the same reason.
+      const std::uint32_t swap_mask =
+          (e_index ^ f.index) & (0u - static_cast<std::uint32_t>(f.index < e_index));
+      out[kept] = {e_index ^ swap_mask, f.index ^ swap_mask};
+      kept += keep;
     }
-    const auto first = pairs_.begin() + static_cast<std::ptrdiff_t>(group);
-    const auto by_j = [](const BroadPair& p, const BroadPair& q) { return p.j < q.j; };
-    if (pairs_.end() - first > 32) {
-      std::sort(first, pairs_.end(), by_j);
-    } else {
-      // Insertion sort: groups are a handful of pairs, mostly already in order.
-      for (auto it = first; it != pairs_.end(); ++it) {
-        const BroadPair v = *it;
-        auto hole = it;
-        for (; hole != first && (hole - 1)->j > v.j; --hole)
-          *hole = *(hole - 1);
-        *hole = v;
+  };
+
+  for (std::int32_t cy = 0; cy < g.ny; ++cy) {
+    for (std::int32_t cx = 0; cx < g.nx; ++cx) {
+      // Runs: boxes starting in this row and column, in this row only, in this column only,
+      // in neither. Pairs need one box starting in the row and one in the column.
+      const std::uint32_t* runs =
+          cell_start_.data() + kRuns * (static_cast<std::size_t>(cy) * g.nx + cx);
+      const std::uint32_t both = runs[0], row_only = runs[1], col_only = runs[2], neither = runs[3],
+                          end = runs[4];
+      for (std::uint32_t p = both; p < row_only; ++p) {
+        scan(entries[items[p]], items + p + 1, items + end, cx);
+      }
+      for (std::uint32_t p = row_only; p < col_only; ++p) {
+        scan(entries[items[p]], items + col_only, items + neither, cx);
       }
     }
   }
+
+  // Two stable counting sorts, by j then by i, give (i, j) order without comparisons. The
+  // work buffers only ever grow, so nothing is allocated or cleared in steady state.
+  const auto counting_sort = [&](const BroadPair* from, std::size_t count, BroadPair* to,
+                                 auto key) {
+    pair_count_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < count; ++k) {
+      ++pair_count_[key(from[k]) + 1];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      pair_count_[i + 1] += pair_count_[i];
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+      to[pair_count_[key(from[k])]++] = from[k];
+    }
+  };
+  if (pair_by_j_.size() < kept) pair_by_j_.resize(kept);
+  pairs_.resize(kept);
+  counting_sort(pair_scratch_.data(), kept, pair_by_j_.data(),
+                [](const BroadPair& p) { return p.j; });
+  counting_sort(pair_by_j_.data(), kept, pairs_.data(), [](const BroadPair& p) { return p.i; });
 }
 
 }  // namespace granular

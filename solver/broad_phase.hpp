@@ -42,12 +42,25 @@ class BroadPhase {
   template <bool kPeriodic>
   void build(std::span<const Aabb> boxes, const Grid& g);
   template <bool kPeriodic>
-  void collect(std::span<const Aabb> boxes, const Grid& g);
+  void collect(std::size_t n, const Grid& g);
+
+  // A box's copy, with its cell range and its index in the caller's array. Its first
+  // unwrapped column is col0 + wraps * nx, col0 in [0, nx); without a period wraps is 0.
+  struct Entry {
+    Aabb box;
+    std::int32_t col0, wraps, cy0, cy1, span_x;
+    std::uint32_t index;
+  };
 
   std::vector<BroadPair> pairs_;
-  std::vector<std::uint32_t> cell_start_;  // prefix sums of per-cell counts
-  std::vector<std::uint32_t> cell_items_;  // box indices, grouped by cell
+  std::vector<std::uint32_t> cell_start_;  // where each cell's four runs start (see .cpp)
+  std::vector<std::uint32_t> cell_items_;  // positions in entries_, grouped by cell
   std::vector<std::int32_t> box_cx0_, box_cy0_, box_cx1_, box_cy1_;  // unwrapped cell ranges
+  std::vector<std::uint32_t> home_start_;  // counting sort of boxes by lower-left cell
+  std::vector<Entry> entries_;             // the boxes, sorted by lower-left cell
+  std::vector<BroadPair> pair_scratch_;    // pairs in cell order, before sorting
+  std::vector<BroadPair> pair_by_j_;       // pairs after the first sorting pass
+  std::vector<std::uint32_t> pair_count_;  // counting sorts of pairs
   double cell_size_ = 0.0;
 };
 

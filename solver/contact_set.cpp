@@ -68,7 +68,8 @@ void detect_contacts(const ContactorTable& c, const std::vector<CandidatePair>& 
         n = collide_rcr_rcr(ca, cb, alert, pts);
       }
     }
-    for (int k = 0; k < n; ++k) push(out, a, b, shift, pts[k]);
+    for (int k = 0; k < n; ++k)
+      push(out, a, b, shift, pts[k]);
   }
 }
 

@@ -27,6 +27,12 @@ struct StepReport {
 
   // Kinetic energy at the end of the step of the bodies that carry no wall.
   double kinetic_energy = 0.0;
+
+  // Wall-clock seconds spent in detection (poses, candidate pairs, narrow phase, warm start),
+  // in the contact solve (Delassus blocks and NLGS), and in the whole step.
+  double seconds_detection = 0.0;
+  double seconds_solve = 0.0;
+  double seconds_total = 0.0;
 };
 
 struct RunStats {
@@ -34,6 +40,9 @@ struct RunStats {
   std::int64_t steps_not_converged = 0;
   std::int64_t total_iterations = 0;
   std::int64_t neighbour_rebuilds = 0;
+  double seconds_detection = 0.0;
+  double seconds_solve = 0.0;
+  double seconds_total = 0.0;
 };
 
 }  // namespace granular

@@ -11,13 +11,19 @@ namespace granular {
 using Vec2 = Eigen::Vector2d;
 
 // z-component of the 3D cross product of two in-plane vectors.
-inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline double cross(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 // a turned 90 degrees counter-clockwise.
-inline Vec2 perp(const Vec2& a) { return Vec2(-a.y(), a.x()); }
+inline Vec2 perp(const Vec2& a) {
+  return Vec2(-a.y(), a.x());
+}
 
 // Unit vector at angle `angle` from the x axis.
-inline Vec2 direction(double angle) { return Vec2(std::cos(angle), std::sin(angle)); }
+inline Vec2 direction(double angle) {
+  return Vec2(std::cos(angle), std::sin(angle));
+}
 
 // v rotated by the rotation whose cosine and sine are c and s.
 inline Vec2 rotate(const Vec2& v, double c, double s) {

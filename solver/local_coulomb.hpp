@@ -13,28 +13,30 @@
 #pragma once
 
 #include <cmath>
+#include <initializer_list>
 
 namespace granular {
 
 // The Delassus block of one contact and its inverse. det is kept so a rank-deficient block
 // (e.g. two bodies that share one free axis) falls back to the sliding branches.
 struct Delassus {
-  double nn, nt, tt;           // W
-  double inv_nn, inv_nt, inv_tt;  // W^-1 (valid when invertible)
-  bool invertible;
+  double nn, nt, tt;              // W
+  double inv_nn, inv_nt, inv_tt;  // W^-1 (when det > 0)
+  bool invertible;                // well conditioned: the sticking solution is trusted first
 };
 
 inline Delassus make_delassus(double nn, double nt, double tt) {
   Delassus w{nn, nt, tt, 0.0, 0.0, 0.0, false};
   const double det = nn * tt - nt * nt;
-  // Relative threshold: a block that is singular up to round-off has no sticking solution to
-  // trust; friction then acts through the sliding branches only.
-  if (det > 1e-12 * nn * tt && det > 0.0) {
+  if (det > 0.0) {
     w.inv_nn = tt / det;
     w.inv_nt = -nt / det;
     w.inv_tt = nn / det;
-    w.invertible = true;
   }
+  // A block singular up to round-off (two bodies sharing a single free axis, say) has a
+  // sticking "solution" made of huge impulses along its null space, which change no velocity
+  // but would show up as forces: such blocks try the sliding branches first.
+  w.invertible = det > 1e-12 * nn * tt && det > 0.0;
   return w;
 }
 
@@ -71,7 +73,18 @@ inline void solve_coulomb(const Delassus& w, double mu, double wfn, double wft, 
       return;
     }
   }
-  // Not reached for a positive definite block; keep a frictionless impulse as a safe answer.
+  // An ill-conditioned but positive definite block whose only solution is sticking.
+  if (!w.invertible && w.inv_tt != 0.0) {
+    const double sn = -(w.inv_nn * wfn + w.inv_nt * wft);
+    const double st = -(w.inv_nt * wfn + w.inv_tt * wft);
+    if (sn >= 0.0 && std::abs(st) <= mu * sn) {
+      rn = sn;
+      rt = st;
+      return;
+    }
+  }
+  // Not reached for a positive semi-definite block with a solution; a frictionless impulse is
+  // the safe answer left.
   rn = -wfn / w.nn;
   rt = 0.0;
 }

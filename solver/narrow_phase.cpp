@@ -11,14 +11,17 @@ namespace {
 // between them is rounding noise, so a fixed geometric normal is used instead.
 constexpr double kDegenerateRel = 1e-12;
 
-// Below this |sin angle| the cores are treated as parallel by the crossing test: the test
-// compares the centre offsets with h * |sin|, and near 0 rounding of the offsets (about 1e-16 of
-// the pair's size) could make collinear end-to-end cores look crossed. Missing a real crossing
-// there costs a core distance of at most h * 1e-8 instead of 0; both ends of that trade-off
-// are about 1e-8 of the size, deep in an overlap of the full radius sum.
+// The crossing test compares centre offsets with h * |sin angle|. For (nearly) parallel cores
+// both sides are rounding noise, about 1e-16 of the pair's size, and collinear cores lying end
+// to end and apart could pass it; so below this |sin| the test is skipped and the end-point
+// distances decide. A real crossing that slips through reports a core distance of at most
+// h * 1e-8 instead of a penetration of the same order: nothing next to the overlap of rA + rB
+// that such a pair has.
 constexpr double kCrossingMinSin = 1e-8;
 
-inline double sign_or_plus(double x) { return x < 0.0 ? -1.0 : 1.0; }
+inline double sign_or_plus(double x) {
+  return x < 0.0 ? -1.0 : 1.0;
+}
 
 // Point of the core segment (centre c, unit axis u, half-length h) closest to p.
 inline Vec2 closest_on_core(const Vec2& c, const Vec2& u, double h, const Vec2& p) {
@@ -28,8 +31,8 @@ inline Vec2 closest_on_core(const Vec2& c, const Vec2& u, double h, const Vec2& 
 
 // Writes the point for core points pa (on A) and pb (on B) a distance `dist` apart along the
 // unit normal n: the surface points are pa + ra n and pb - rb n.
-inline void emit(const Vec2& pa, const Vec2& pb, const Vec2& n, double dist, double ra,
-                 double rb, std::uint8_t feature, ContactPoint& out) {
+inline void emit(const Vec2& pa, const Vec2& pb, const Vec2& n, double dist, double ra, double rb,
+                 std::uint8_t feature, ContactPoint& out) {
   out.point = 0.5 * (pa + pb) + (0.5 * (ra - rb)) * n;
   out.normal = n;
   out.gap = dist - ra - rb;
@@ -106,12 +109,12 @@ int collide_rcr_rcr(const Capsule& a, const Capsule& b, double alert, ContactPoi
   const double rsum = a.radius + b.radius;
   const double reach = rsum + alert;
   if (reach <= 0.0) return 0;
-  // Bounding circles first: most candidate pairs from a box broad phase are decided here.
+  // Bounding circles apart by the alert: no contact, and the end-point distances are skipped.
   const double bound = a.half_length + b.half_length + reach;
   if (w.squaredNorm() >= bound * bound) return 0;
 
   const double c = cross(a.axis, b.axis);
-  const double wa = cross(a.axis, w);  // B's centre above A's core line
+  const double wa = cross(a.axis, w);  // height of B's centre over A's line, along perp(A)
   if (std::abs(c) <= kParallelSin && two_point(a, b, w, wa, alert, out) == 2) return 2;
 
   const double wb = cross(b.axis, w);  // -(A's centre above B's core line)
@@ -144,7 +147,7 @@ int collide_rcr_rcr(const Capsule& a, const Capsule& b, double alert, ContactPoi
       pb = pa - depth_a * n;
     }
     emit(pa, pb, n, -std::min(depth_a, depth_b), a.radius, b.radius, 0, out[0]);
-    return out[0].gap < alert ? 1 : 0;
+    return 1;  // gap <= -(rA + rB) < alert, as reach > 0
   }
 
   // Apart (in 2D two disjoint segments are closest at an end point of one of them), or
@@ -157,12 +160,20 @@ int collide_rcr_rcr(const Capsule& a, const Capsule& b, double alert, ContactPoi
   {
     const Vec2 q = closest_on_core(b.centre, b.axis, b.half_length, ea[1]);
     const double d2 = (q - ea[1]).squaredNorm();
-    if (d2 < best) best = d2, pa = ea[1], pb = q;
+    if (d2 < best) {
+      best = d2;
+      pa = ea[1];
+      pb = q;
+    }
   }
   for (const Vec2& e : eb) {
     const Vec2 q = closest_on_core(a.centre, a.axis, a.half_length, e);
     const double d2 = (e - q).squaredNorm();
-    if (d2 < best) best = d2, pa = q, pb = e;
+    if (d2 < best) {
+      best = d2;
+      pa = q;
+      pb = e;
+    }
   }
   if (best >= reach * reach) return 0;
   const double dist = std::sqrt(best);
@@ -181,10 +192,11 @@ int collide_disk_wall(const Capsule& a, const WallLine& w, double alert, Contact
   return 1;
 }
 
+// Meant for h > 0: a disk sent here would get two coincident points, counting its contact twice.
 int collide_rcr_wall(const Capsule& a, const WallLine& w, double alert, ContactPoint out[2]) {
   const double side = w.side > 0 ? 1.0 : -1.0;
   const double height = side * (a.centre.y() - w.level) - a.radius;  // gap of the centre
-  const double rise = side * a.half_length * a.axis.y();              // +axis end above centre
+  const double rise = side * a.half_length * a.axis.y();             // +axis end above centre
   int n = 0;
   if (height - rise < alert) {
     emit_wall(a.centre - a.half_length * a.axis, a.radius, w, height - rise, 1, out[n++]);

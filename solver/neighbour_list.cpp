@@ -35,8 +35,8 @@ bool NeighbourList::update(const ContactorTable& contactors, const BodyTable& bo
   return true;
 }
 
-void NeighbourList::rebuild(const ContactorTable& c, const BodyTable& bodies,
-                            const Period& period, double alert, double skin) {
+void NeighbourList::rebuild(const ContactorTable& c, const BodyTable& bodies, const Period& period,
+                            double alert, double skin) {
   ++rebuilds_;
   ref_centre_ = c.centre;
   ref_axis_ = c.axis;

@@ -30,8 +30,8 @@ inline void apply(SolverBody& a, SolverBody& b, const SolverRow& r, double dn, d
 }
 
 // The local problem of row r at the current body velocities, with its own impulse removed.
-inline void local_solution(const SolverBody& a, const SolverBody& b, const SolverRow& r,
-                           double& rn, double& rt) {
+inline void local_solution(const SolverBody& a, const SolverBody& b, const SolverRow& r, double& rn,
+                           double& rt) {
   const LocalVelocity u = local_velocity(a, b, r);
   const double wfn = u.n + r.bias - (r.w.nn * r.rn + r.w.nt * r.rt);
   const double wft = u.t - (r.w.nt * r.rn + r.w.tt * r.rt);
@@ -136,9 +136,11 @@ NlgsResult solve_nlgs(std::span<SolverBody> bodies, std::span<SolverRow> rows,
     const int block = std::min(settings.check_every, settings.max_iterations - done);
     for (int s = 0; s < block; ++s, ++done) {
       if ((done & 1) == 0) {
-        for (std::size_t k = 0; k < n; ++k) visit(body, row[k], omega);
+        for (std::size_t k = 0; k < n; ++k)
+          visit(body, row[k], omega);
       } else {
-        for (std::size_t k = n; k-- > 0;) visit(body, row[k], omega);
+        for (std::size_t k = n; k-- > 0;)
+          visit(body, row[k], omega);
       }
     }
     res = check(body, rows, settings);

@@ -6,12 +6,13 @@
 // forward and backward alternately (symmetric Gauss-Seidel), in a fixed order, so a step is
 // deterministic.
 //
-// Unknowns and the gap term. The Signorini condition is written on
-//   wn = un(end of step) + max(0, g + (1 - theta) dt un(start)) / (theta dt)
-// where g is the gap found by detection: a contact that is open (g > 0) may close during the
-// step, exactly to zero, but not beyond; a closed one (g <= 0) is held by the velocity
-// condition un >= 0 (perfectly inelastic, no restitution, no push-out of an existing overlap,
-// so no energy is injected).
+// Unknowns and the gap term. Detection runs at the mid-step configuration q_m = q + (1 - theta)
+// dt v_start (world.hpp) and the step ends at q_m + theta dt v_end, so the gap at the end of
+// the step is g + theta dt un(end). The Signorini condition is written on
+//   wn = un(end of step) + max(0, g) / (theta dt)
+// A contact that is open (g > 0) may close during the step, exactly to zero, but not beyond;
+// a closed one (g <= 0) is held by the velocity condition un >= 0 (perfectly inelastic, no
+// restitution, no push-out of an existing overlap, so no energy is injected).
 //
 // Convergence check (after every `check_every` sweeps; LMGC90's NLGS check). One extra pass
 // computes, for every contact a, the local solution r~ it would take now, without applying it.

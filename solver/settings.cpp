@@ -35,7 +35,8 @@ void FrictionTable::set(int a, int b, double mu) {
     // Grow: new pairs take the value of pair (0, 0) until set.
     std::vector<double> grown(static_cast<size_t>(needed) * needed, mu_[0]);
     for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) grown[i * needed + j] = mu_[i * n_ + j];
+      for (int j = 0; j < n_; ++j)
+        grown[i * needed + j] = mu_[i * n_ + j];
     mu_ = std::move(grown);
     n_ = needed;
   }
@@ -44,17 +45,20 @@ void FrictionTable::set(int a, int b, double mu) {
 }
 
 double FrictionTable::get(int a, int b) const {
-  if (a >= n_ || b >= n_) return mu_[0];
+  if (a < 0 || b < 0 || a >= n_ || b >= n_) return mu_[0];
   return mu_[a * n_ + b];
 }
 
 void Settings::validate() const {
-  if (!(time_step > 0.0) || !std::isfinite(time_step)) refuse("time_step", time_step, "must be finite and > 0");
+  if (!(time_step > 0.0) || !std::isfinite(time_step))
+    refuse("time_step", time_step, "must be finite and > 0");
   if (!(theta >= 0.5 && theta <= 1.0)) refuse("theta", theta, "must be in [0.5, 1]");
-  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) refuse("tolerance", tolerance, "must be finite and > 0");
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+    refuse("tolerance", tolerance, "must be finite and > 0");
   if (max_iterations < 1) refuse("max_iterations", max_iterations, "must be >= 1");
   if (check_every < 1) refuse("check_every", check_every, "must be >= 1");
-  if (!(relaxation > 0.0 && relaxation <= 2.0)) refuse("relaxation", relaxation, "must be in (0, 2]");
+  if (!(relaxation > 0.0 && relaxation <= 2.0))
+    refuse("relaxation", relaxation, "must be in (0, 2]");
   if (!std::isfinite(gravity.x())) refuse("gravity.x", gravity.x(), "must be finite");
   if (!std::isfinite(gravity.y())) refuse("gravity.y", gravity.y(), "must be finite");
   if (!(alert_distance > 0.0) || !std::isfinite(alert_distance))

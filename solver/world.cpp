@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -18,23 +19,34 @@ namespace {
   throw std::invalid_argument(msg.str());
 }
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
 bool is_power_of_ten(std::int64_t n) {
-  while (n >= 10 && n % 10 == 0) n /= 10;
+  while (n >= 10 && n % 10 == 0)
+    n /= 10;
   return n == 1;
 }
 
 }  // namespace
 
-World::World(const Settings& settings) { set_settings(settings); }
+World::World(const Settings& settings) {
+  set_settings(settings);
+}
 
 void World::set_settings(const Settings& settings) {
   settings.validate();
   settings_ = settings;
   period_ = Period{settings.period_origin, settings.period_length};
+  topology_changed_ = true;  // alert distance or skin may have changed: rebuild the candidates
 }
 
 void World::set_period_length(double length) {
-  if (!(length > 0.0) || !std::isfinite(length)) refuse("period length", length, "must be finite and > 0");
+  if (!(length > 0.0) || !std::isfinite(length))
+    refuse("period length", length, "must be finite and > 0");
   settings_.period_length = length;
   period_.length = length;
 }
@@ -78,8 +90,8 @@ ContactorId World::add_contactor(BodyId body, ShapeKind kind, double radius, dou
   return id;
 }
 
-BodyId World::add_grain(const Vec2& position, double angle, double d, double lambda,
-                        int material, double density) {
+BodyId World::add_grain(const Vec2& position, double angle, double d, double lambda, int material,
+                        double density) {
   const MassProperties mp = rcr_mass_properties(d, lambda, density);
   const BodyId b = add_body(position, angle, mp.mass, mp.inertia);
   const bool disk = lambda == 1.0;
@@ -91,7 +103,8 @@ BodyId World::add_grain(const Vec2& position, double angle, double d, double lam
 }
 
 BodyId World::add_wall(double level, int side, double mass, int material) {
-  if (side != 1 && side != -1) refuse("wall side", side, "must be +1 (grains above) or -1 (grains below)");
+  if (side != 1 && side != -1)
+    refuse("wall side", side, "must be +1 (grains above) or -1 (grains below)");
   if (!(mass > 0.0) || !std::isfinite(mass)) refuse("wall mass", mass, "must be finite and > 0");
   const BodyId b = add_body(Vec2(period_.active() ? period_.origin : 0.0, level), 0.0, mass, mass);
   add_contactor(b, ShapeKind::Wall, 0.0, 0.0, material, side);
@@ -106,6 +119,8 @@ void World::attach(BodyId grain, BodyId target) {
   if (grain == target) refuse("attach: grain body id", grain, "cannot be attached to itself");
   if (bodies_.absorbed[grain]) refuse("attach: grain body id", grain, "is already attached");
   if (bodies_.absorbed[target]) refuse("attach: target body id", target, "is attached elsewhere");
+  if (bodies_.has_wall[grain])
+    refuse("attach: grain body id", grain, "carries a wall; attach grains onto the wall instead");
 
   const Vec2 pt = bodies_.position[target];
   const Vec2 pg = bodies_.position[grain];
@@ -147,10 +162,13 @@ void World::attach(BodyId grain, BodyId target) {
 
 void World::set_dof(BodyId body, Axis axis, DofMode mode, double imposed_velocity) {
   if (body >= bodies_.size()) refuse("set_dof: body id", body, "does not exist");
-  if (axis < kX || axis > kRot) refuse("set_dof: axis", axis, "must be 0 (x), 1 (y) or 2 (rotation)");
-  if (!std::isfinite(imposed_velocity)) refuse("set_dof: imposed velocity", imposed_velocity, "must be finite");
+  if (axis < kX || axis > kRot)
+    refuse("set_dof: axis", axis, "must be 0 (x), 1 (y) or 2 (rotation)");
+  if (!std::isfinite(imposed_velocity))
+    refuse("set_dof: imposed velocity", imposed_velocity, "must be finite");
   if (mode == DofMode::Free) {
-    if (bodies_.absorbed[body]) refuse("set_dof: body id", body, "is attached to another body and has no degrees of freedom");
+    if (bodies_.absorbed[body])
+      refuse("set_dof: body id", body, "is attached to another body and has no degrees of freedom");
     if (axis == kRot && bodies_.has_wall[body])
       refuse("set_dof: body id", body, "carries a wall, and walls cannot rotate");
   }
@@ -158,15 +176,18 @@ void World::set_dof(BodyId body, Axis axis, DofMode mode, double imposed_velocit
   bodies_.mode[body][axis] = mode;
   bodies_.imposed[body][axis] = mode == DofMode::Imposed ? imposed_velocity : 0.0;
   if (mode == DofMode::Imposed) {
-    if (axis == kRot) bodies_.angular_velocity[body] = imposed_velocity;
-    else bodies_.velocity[body][axis] = imposed_velocity;
+    if (axis == kRot)
+      bodies_.angular_velocity[body] = imposed_velocity;
+    else
+      bodies_.velocity[body][axis] = imposed_velocity;
   }
   if (was_movable != bodies_.movable(body)) topology_changed_ = true;
 }
 
 void World::set_force(BodyId body, Axis axis, double force) {
   if (body >= bodies_.size()) refuse("set_force: body id", body, "does not exist");
-  if (axis < kX || axis > kRot) refuse("set_force: axis", axis, "must be 0 (x), 1 (y) or 2 (rotation)");
+  if (axis < kX || axis > kRot)
+    refuse("set_force: axis", axis, "must be 0 (x), 1 (y) or 2 (rotation)");
   if (!std::isfinite(force)) refuse("set_force: force", force, "must be finite");
   bodies_.force[body][axis] = force;
 }
@@ -178,7 +199,8 @@ void World::set_velocity(BodyId body, const Vec2& v, double angular) {
   auto& m = bodies_.mode[body];
   for (int a = 0; a < 2; ++a)
     bodies_.velocity[body][a] = m[a] == DofMode::Imposed ? bodies_.imposed[body][a] : v[a];
-  bodies_.angular_velocity[body] = m[kRot] == DofMode::Imposed ? bodies_.imposed[body][kRot] : angular;
+  bodies_.angular_velocity[body] =
+      m[kRot] == DofMode::Imposed ? bodies_.imposed[body][kRot] : angular;
 }
 
 void World::refresh_contactor_poses() {
@@ -187,7 +209,8 @@ void World::refresh_contactor_poses() {
     const BodyId b = c.body[k];
     const double angle = bodies_.angle[b];
     Vec2 lever = c.offset[k];
-    if (lever.x() != 0.0 || lever.y() != 0.0) lever = rotate(lever, std::cos(angle), std::sin(angle));
+    if (lever.x() != 0.0 || lever.y() != 0.0)
+      lever = rotate(lever, std::cos(angle), std::sin(angle));
     const Vec2 p = bodies_.position[b] + lever;
     c.lever[k] = lever;
     c.centre[k] = Vec2(period_.wrap(p.x()), p.y());
@@ -221,27 +244,24 @@ void World::build_rows() {
     r.bt = cross(pb, t);
     assemble_delassus(solver_bodies_, r);
     r.mu = settings_.friction.get(c.material[ca], c.material[cb]);
-    // Normal velocity at the start of the step, for the gap term (nlgs.hpp).
-    const BodyId ba = r.ba, bb = r.bb;
-    const Vec2 dv = start_velocity_[bb] - start_velocity_[ba];
-    const double un0 = dv.dot(n) + start_angular_[bb] * r.bn - start_angular_[ba] * r.an;
-    const double g_end = contacts_.gap[k] + dt * (1.0 - theta) * un0;
-    r.bias = g_end > 0.0 ? g_end / (theta * dt) : 0.0;
+    // The gap is measured at the mid-step configuration; what is left of it may close during
+    // the rest of the step (nlgs.hpp).
+    const double g = contacts_.gap[k];
+    r.bias = g > 0.0 ? g / (theta * dt) : 0.0;
     r.rn = contacts_.rn[k];
     r.rt = contacts_.rt[k];
   }
 }
 
-void World::integrate_positions() {
-  const double dt = settings_.time_step, theta = settings_.theta;
+void World::advance_positions(double fraction) {
+  const double h = fraction * settings_.time_step;
+  if (h == 0.0) return;
   for (BodyId b = 0; b < bodies_.size(); ++b) {
     if (bodies_.absorbed[b]) continue;
-    const Vec2 v = (1.0 - theta) * start_velocity_[b] + theta * bodies_.velocity[b];
-    const double w = (1.0 - theta) * start_angular_[b] + theta * bodies_.angular_velocity[b];
     Vec2& p = bodies_.position[b];
-    p += dt * v;
+    p += h * bodies_.velocity[b];
     p.x() = period_.wrap(p.x());
-    bodies_.angle[b] += dt * w;
+    bodies_.angle[b] += h * bodies_.angular_velocity[b];
   }
 }
 
@@ -259,21 +279,25 @@ StepReport World::step() {
   const double dt = settings_.time_step;
   StepReport rep;
   rep.step = stats_.steps + 1;
+  const Clock::time_point t_start = Clock::now();
 
-  // 1-3: poses, candidates, contacts with their warm start.
+  // 1-3: the mid-step configuration q + (1 - theta) dt v, where contacts are detected (as in
+  // LMGC90): with the rest of the step taken at the end velocity, every impulse then acts at
+  // the configuration it is computed at, and linear and angular momentum are conserved.
+  advance_positions(1.0 - settings_.theta);
   refresh_contactor_poses();
-  rep.neighbour_rebuild = neighbours_.update(contactors_, bodies_, period_, settings_.alert_distance,
-                                             settings_.neighbour_skin, topology_changed_);
+  rep.neighbour_rebuild =
+      neighbours_.update(contactors_, bodies_, period_, settings_.alert_distance,
+                         settings_.neighbour_skin, topology_changed_);
   topology_changed_ = false;
   std::swap(previous_, contacts_);
-  detect_contacts(contactors_, neighbours_.pairs(), period_, settings_.alert_distance, has_rcr_,
-                  contacts_);
+  detect_contacts(contactors_, neighbours_.pairs(), period_, settings_.alert_distance,
+                  has_rcr_ || force_general_, contacts_);
   warm_start(previous_, contacts_);
+  const Clock::time_point t_detected = Clock::now();
 
   // 4: free velocities.
   const std::size_t nb = bodies_.size();
-  start_velocity_.assign(bodies_.velocity.begin(), bodies_.velocity.end());
-  start_angular_.assign(bodies_.angular_velocity.begin(), bodies_.angular_velocity.end());
   solver_bodies_.resize(nb);
   for (BodyId b = 0; b < nb; ++b) {
     const auto& mode = bodies_.mode[b];
@@ -286,15 +310,18 @@ StepReport World::step() {
     s.imx = fx ? 1.0 / m : 0.0;
     s.imy = fy ? 1.0 / m : 0.0;
     s.ii = fr ? 1.0 / inertia : 0.0;
-    s.vx = fx ? start_velocity_[b].x() + dt * (force[kX] / m + settings_.gravity.x()) : imposed[kX];
-    s.vy = fy ? start_velocity_[b].y() + dt * (force[kY] / m + settings_.gravity.y()) : imposed[kY];
-    s.w = fr ? start_angular_[b] + dt * force[kRot] / inertia : imposed[kRot];
+    s.vx =
+        fx ? bodies_.velocity[b].x() + dt * (force[kX] / m + settings_.gravity.x()) : imposed[kX];
+    s.vy =
+        fy ? bodies_.velocity[b].y() + dt * (force[kY] / m + settings_.gravity.y()) : imposed[kY];
+    s.w = fr ? bodies_.angular_velocity[b] + dt * force[kRot] / inertia : imposed[kRot];
   }
 
   // 5: contact impulses.
   build_rows();
   apply_impulses(solver_bodies_, rows_);
   const NlgsResult nl = solve_nlgs(solver_bodies_, rows_, settings_);
+  const Clock::time_point t_solved = Clock::now();
   for (BodyId b = 0; b < nb; ++b) {
     bodies_.velocity[b] = Vec2(solver_bodies_[b].vx, solver_bodies_[b].vy);
     bodies_.angular_velocity[b] = solver_bodies_[b].w;
@@ -314,8 +341,8 @@ StepReport World::step() {
     }
   }
 
-  // 6: positions.
-  integrate_positions();
+  // 6: positions, the rest of the step at the end velocity.
+  advance_positions(settings_.theta);
   time_ += dt;
 
   rep.time = time_;
@@ -331,6 +358,12 @@ StepReport World::step() {
   rep.max_penetration = max_pen / dref;
   rep.mean_penetration = overlapping > 0 ? sum_pen / overlapping / dref : 0.0;
   rep.kinetic_energy = kinetic_energy();
+  rep.seconds_detection = seconds_between(t_start, t_detected);
+  rep.seconds_solve = seconds_between(t_detected, t_solved);
+  rep.seconds_total = seconds_between(t_start, Clock::now());
+  stats_.seconds_detection += rep.seconds_detection;
+  stats_.seconds_solve += rep.seconds_solve;
+  stats_.seconds_total += rep.seconds_total;
 
   ++stats_.steps;
   stats_.total_iterations += nl.iterations;
@@ -338,10 +371,11 @@ StepReport World::step() {
   if (!nl.converged) {
     ++stats_.steps_not_converged;
     if (is_power_of_ten(stats_.steps_not_converged))
-      spdlog::warn("NLGS hit its cap of {} sweeps at step {} (residual {:.3g}, tolerance {:.3g}); "
-                   "{} step(s) so far did not converge",
-                   settings_.max_iterations, rep.step, nl.residual, settings_.tolerance,
-                   stats_.steps_not_converged);
+      spdlog::warn(
+          "NLGS hit its cap of {} sweeps at step {} (residual {:.3g}, tolerance {:.3g}); "
+          "{} step(s) so far did not converge",
+          settings_.max_iterations, rep.step, nl.residual, settings_.tolerance,
+          stats_.steps_not_converged);
   }
   if (!std::isfinite(rep.kinetic_energy) || !std::isfinite(nl.residual)) {
     std::ostringstream msg;
@@ -371,9 +405,10 @@ void World::contact_records(std::vector<ContactRecord>& out) const {
     r.gap = contacts_.gap[k];
     r.fn = contacts_.rn[k] * inv_dt;
     r.ft = contacts_.rt[k] * inv_dt;
-    r.branch = contactors_.kind[b] == ShapeKind::Wall
-                   ? Vec2::Zero()
-                   : Vec2(contactors_.centre[b] + contacts_.branch_shift[k] - contactors_.centre[a]);
+    r.branch =
+        contactors_.kind[b] == ShapeKind::Wall
+            ? Vec2::Zero()
+            : Vec2(contactors_.centre[b] + contacts_.branch_shift[k] - contactors_.centre[a]);
     out.push_back(r);
   }
 }

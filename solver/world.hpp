@@ -1,13 +1,15 @@
 // The world: bodies, contactors, walls and the Moreau-Jean time stepping that moves them.
 //
 // One step (world.cpp):
-//   1. contactor poses from the body poses;
+//   1. contactor poses at the mid-step configuration q_m = q + (1 - theta) dt v_start;
 //   2. candidate pairs (neighbour_list.hpp), rebuilt only when no longer valid;
 //   3. contact points of this step (contact_set.hpp), warm-started from the last step by key;
 //   4. free velocities v_free = v + dt M^-1 (F + m g) on free axes, the imposed velocity on
 //      imposed ones;
 //   5. NLGS on the contact impulses (nlgs.hpp): v = v_free + M^-1 H r;
-//   6. positions q += dt ((1 - theta) v_start + theta v_end), x wrapped into the period.
+//   6. positions q = q_m + theta dt v_end, x wrapped into the period.
+// Together, q_end = q + dt ((1 - theta) v_start + theta v_end): the theta-scheme. Contact
+// geometry (points, gaps, branch vectors) is that of the mid-step configuration.
 //
 // Units are whatever the caller uses; the study protocols use grain size 1, density 1 and
 // pressure 1.
@@ -44,8 +46,8 @@ class World {
 
   // --- building the scene -------------------------------------------------------------------
   // A grain: disk (lambda = 1) or RCR of size d, elongation lambda, at angle (of its core axis).
-  BodyId add_grain(const Vec2& position, double angle, double d, double lambda,
-                   int material = 0, double density = 1.0);
+  BodyId add_grain(const Vec2& position, double angle, double d, double lambda, int material = 0,
+                   double density = 1.0);
   // A flat wall y = level; side +1 holds grains above it, -1 below. Its mass counts only
   // on axes left free; by default every axis is imposed at zero velocity (a fixed wall).
   BodyId add_wall(double level, int side, double mass, int material = 0);
@@ -59,6 +61,9 @@ class World {
   void set_velocity(BodyId body, const Vec2& v, double angular);
   void set_period_length(double length);
   void set_settings(const Settings& settings);
+  // Benchmarks only: run the general shape dispatch even in a disks-only scene, to measure
+  // what the disks-only shortcut saves.
+  void force_general_shape_paths(bool on) { force_general_ = on; }
 
   // --- stepping -----------------------------------------------------------------------------
   StepReport step();
@@ -83,7 +88,7 @@ class World {
                             int material, int side);
   void refresh_contactor_poses();
   void build_rows();
-  void integrate_positions();
+  void advance_positions(double fraction);  // q += fraction dt v, x wrapped
   double kinetic_energy() const;
 
   Settings settings_;
@@ -94,14 +99,13 @@ class World {
   ContactList contacts_, previous_;
   std::vector<SolverBody> solver_bodies_;
   std::vector<SolverRow> rows_;
-  std::vector<Vec2> start_velocity_;
-  std::vector<double> start_angular_;
   StepReport last_;
   RunStats stats_;
   double time_ = 0.0;
   double dmin_ = 0.0;
   bool has_rcr_ = false;
   bool topology_changed_ = true;
+  bool force_general_ = false;
 };
 
 }  // namespace granular

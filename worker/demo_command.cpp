@@ -43,7 +43,8 @@ Phase run_phase(BoxScene& scene, int steps, const char* name) {
     ph.not_converged += r.converged ? 0 : 1;
     ph.max_penetration = std::max(ph.max_penetration, r.max_penetration);
     if ((s + 1) % 100 == 0 || s + 1 == steps) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::fprintf(stderr, "\r%s: step %d/%d  contacts %d  NLGS %d it  nu %.4f  %.0f steps/s   ",
                    name, s + 1, steps, r.contacts, r.iterations, solid_fraction(scene),
                    (s + 1) / std::max(el, 1e-9));
@@ -93,17 +94,20 @@ int run_demo(const DemoArgs& a) {
     wall_fx += f.x();
     wall_fy += f.y();
   }
-  nlohmann::json out = {
-      {"scene", {{"grains", a.grains}, {"size_span", a.size_span}, {"lambda_max", a.lambda_max},
-                 {"period", scene.period}, {"time_step", a.time_step}}},
-      {"compression", to_json(compress)},
-      {"solid_fraction_after_compression", nu_compressed},
-      {"shear", to_json(shear)},
-      {"solid_fraction_after_shear", solid_fraction(scene)},
-      {"top_wall_friction_ratio", wall_fy != 0.0 ? -wall_fx / wall_fy : 0.0},
-      {"contacts", scene.world.last_report().contacts},
-      {"active_contacts", scene.world.last_report().active_contacts},
-      {"neighbour_rebuilds", scene.world.stats().neighbour_rebuilds}};
+  nlohmann::json out = {{"scene",
+                         {{"grains", a.grains},
+                          {"size_span", a.size_span},
+                          {"lambda_max", a.lambda_max},
+                          {"period", scene.period},
+                          {"time_step", a.time_step}}},
+                        {"compression", to_json(compress)},
+                        {"solid_fraction_after_compression", nu_compressed},
+                        {"shear", to_json(shear)},
+                        {"solid_fraction_after_shear", solid_fraction(scene)},
+                        {"top_wall_friction_ratio", wall_fy != 0.0 ? -wall_fx / wall_fy : 0.0},
+                        {"contacts", scene.world.last_report().contacts},
+                        {"active_contacts", scene.world.last_report().active_contacts},
+                        {"neighbour_rebuilds", scene.world.stats().neighbour_rebuilds}};
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
@@ -112,12 +116,16 @@ int run_demo(const DemoArgs& a) {
 
 void register_demo_command(CLI::App& app) {
   auto args = std::make_shared<DemoArgs>();
-  CLI::App* cmd = app.add_subcommand("demo", "Run the built-in engine demo scene and print a summary");
+  CLI::App* cmd =
+      app.add_subcommand("demo", "Run the built-in engine demo scene and print a summary");
   cmd->add_option("--grains", args->grains, "Number of grains")->check(CLI::Range(10, 200000));
   cmd->add_option("--size-span", args->size_span, "Size span S")->check(CLI::Range(0.0, 0.95));
-  cmd->add_option("--lambda-max", args->lambda_max, "Largest elongation")->check(CLI::Range(1.0, 10.0));
-  cmd->add_option("--compress-steps", args->compress_steps, "Steps of compression")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--shear-steps", args->shear_steps, "Steps of shear")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--lambda-max", args->lambda_max, "Largest elongation")
+      ->check(CLI::Range(1.0, 10.0));
+  cmd->add_option("--compress-steps", args->compress_steps, "Steps of compression")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--shear-steps", args->shear_steps, "Steps of shear")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--time-step", args->time_step, "Time step")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "Random seed");
   cmd->callback([args] { std::exit(run_demo(*args)); });

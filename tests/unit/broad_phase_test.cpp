@@ -3,15 +3,37 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+// Counts every allocation of this test program, to check that a warmed-up broad phase
+// allocates nothing. Not inlined: GCC otherwise flags the malloc/free pairing inside
+// std::vector (-Wmismatched-new-delete), although replacing both operators is legal.
+namespace {
+std::atomic<std::size_t> g_allocations{0};
+}  // namespace
+
+[[gnu::noinline]] void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+[[gnu::noinline]] void operator delete(void* p) noexcept {
+  std::free(p);
+}
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace granular {
 namespace {
@@ -21,25 +43,32 @@ using PairList = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
 PairList as_list(const std::vector<BroadPair>& pairs) {
   PairList out;
   out.reserve(pairs.size());
-  for (const BroadPair& p : pairs)
+  for (const BroadPair& p : pairs) {
     out.emplace_back(p.i, p.j);
+  }
   return out;
 }
 
-// The definition of "overlap" the broad phase must reproduce bit for bit: B is moved by the
-// whole number of periods that brings lo_x(B) nearest lo_x(A) (the minimum image of their lo
-// difference), then closed intervals are compared, so touching boxes overlap. With every box
-// narrower than half a period no other image of B can overlap A.
+// The definition of "overlap" the broad phase must reproduce bit for bit. Closed intervals
+// are compared, so touching boxes overlap. With a period, of the two boxes the one with the
+// smaller lo_x is moved up by the whole number of periods nearest to the lo_x difference (its
+// minimum image relative to the other); with every box narrower than half a period no other
+// image can overlap. Moving the lower box, rather than box j, keeps the rounding of the test
+// independent of the order of the two boxes.
 PairList brute_force(const std::vector<Aabb>& boxes, const Period& period) {
   PairList out;
   for (std::size_t i = 0; i < boxes.size(); ++i) {
-    const Aabb& a = boxes[i];
     for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+      const Aabb& a = boxes[i];
       const Aabb& b = boxes[j];
       if (a.lo_y > b.hi_y || b.lo_y > a.hi_y) continue;
+      const Aabb& upper = a.lo_x >= b.lo_x ? a : b;
+      const Aabb& lower = a.lo_x >= b.lo_x ? b : a;
       const double shift =
-          period.active() ? period.length * std::nearbyint((a.lo_x - b.lo_x) / period.length) : 0.0;
-      if (a.lo_x > b.hi_x + shift || b.lo_x + shift > a.hi_x) continue;
+          period.active()
+              ? period.length * std::nearbyint((upper.lo_x - lower.lo_x) / period.length)
+              : 0.0;
+      if (upper.lo_x > lower.hi_x + shift || lower.lo_x + shift > upper.hi_x) continue;
       out.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
     }
   }
@@ -203,7 +232,9 @@ TEST(BroadPhase, OneHugeBoxAmongSmallOnes) {
     spec.periodic = periodic;
     spec.origin = 5.0;
     Scene s = make_scene(spec, 31);
-    const double side = std::sqrt(static_cast<double>(spec.n) * std::numbers::pi / 4.0 / 0.85);
+    const double side =
+        periodic ? s.period.length
+                 : std::sqrt(static_cast<double>(spec.n) * std::numbers::pi / 4.0 / 0.85);
     // Near half a period wide and straddling the seam when periodic; at a middle index so
     // it is neither the first nor the last of any pair.
     const double x = periodic ? spec.origin - 0.2 * side : 0.3 * side;
@@ -222,8 +253,9 @@ TEST(BroadPhase, OneHugeBoxAmongSmallOnes) {
 std::vector<Aabb> lattice(int kx, int ky, double x0) {
   std::vector<Aabb> boxes;
   for (int b = 0; b < ky; ++b) {
-    for (int a = 0; a < kx; ++a)
+    for (int a = 0; a < kx; ++a) {
       boxes.push_back({x0 + a, 1.0 * b, x0 + (a + 1), b + 1.0});
+    }
   }
   return boxes;
 }
@@ -254,14 +286,17 @@ TEST(BroadPhase, TouchingBoxesOverlap) {
   std::mt19937_64 rng(41);
   std::uniform_real_distribution<double> step(0.05, 2.0);
   std::vector<double> xs{0.1}, ys{-0.7};
-  for (int k = 0; k < 30; ++k)
+  for (int k = 0; k < 30; ++k) {
     xs.push_back(xs.back() + step(rng));
-  for (int k = 0; k < 20; ++k)
+  }
+  for (int k = 0; k < 20; ++k) {
     ys.push_back(ys.back() + step(rng));
+  }
   std::vector<Aabb> boxes;
   for (std::size_t b = 0; b + 1 < ys.size(); ++b) {
-    for (std::size_t a = 0; a + 1 < xs.size(); ++a)
+    for (std::size_t a = 0; a + 1 < xs.size(); ++a) {
       boxes.push_back({xs[a], ys[b], xs[a + 1], ys[b + 1]});
+    }
   }
   BroadPhase bp;
   const PairList got = run(bp, boxes, Period{});
@@ -377,6 +412,27 @@ TEST(BroadPhase, StateIsReusedCleanly) {
   EXPECT_EQ(first, brute_force(a.boxes, a.period));
 }
 
+TEST(BroadPhase, SteadyStateDoesNotAllocate) {
+  SceneSpec spec;
+  spec.n = 3000;
+  spec.size_ratio = 19.0;
+  spec.max_elongation = 5.0;
+  spec.periodic = true;
+  const Scene a = make_scene(spec, 91);
+  spec.n = 1000;
+  spec.periodic = false;
+  const Scene b = make_scene(spec, 92);
+
+  BroadPhase bp;
+  bp.find_pairs(a.boxes, a.period);
+  bp.find_pairs(b.boxes, b.period);
+  const std::size_t before = g_allocations.load();
+  bp.find_pairs(a.boxes, a.period);
+  bp.find_pairs(a.boxes, a.period);
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_FALSE(bp.pairs().empty());
+}
+
 TEST(BroadPhase, RejectsBoxTooWideForThePeriod) {
   std::vector<Aabb> boxes = lattice(10, 2, 0.0);
   const Period period{0.0, 10.0};
@@ -399,6 +455,16 @@ TEST(BroadPhase, RejectsBoxTooWideForThePeriod) {
   boxes[7].hi_x = boxes[7].lo_x + 4.999;
   EXPECT_NO_THROW(bp.find_pairs(boxes, period));
   EXPECT_NO_THROW(bp.find_pairs(boxes, Period{}));  // no limit without a period
+}
+
+TEST(BroadPhase, BoxesManyPeriodsAwayStillPair) {
+  // Far images of a pair that touches across the seam, and a box too far to index.
+  std::vector<Aabb> boxes{{9.0 + 3000.0, 0, 10.0 + 3000.0, 1}, {-5000.0, 0.5, -4999.0, 2}};
+  const Period period{0.0, 10.0};
+  BroadPhase bp;
+  EXPECT_EQ(run(bp, boxes, period), (PairList{{0, 1}}));
+  boxes.push_back({1e15, 0, 1e15 + 1, 1});
+  EXPECT_THROW(bp.find_pairs(boxes, period), std::invalid_argument);
 }
 
 TEST(BroadPhase, RejectsInvalidBoxes) {
