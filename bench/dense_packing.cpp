@@ -4,8 +4,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <tuple>
 
 namespace granular::bench {
@@ -23,6 +27,33 @@ const BoxScene& dense_sheared_packing(const PackingSpec& spec) {
   static std::map<Key, std::unique_ptr<BoxScene>> cache;
   const Key key{spec.grains, spec.size_span, spec.lambda_max, spec.friction};
   if (auto it = cache.find(key); it != cache.end()) return *it->second;
+
+  // Prepared packings are kept on disk between runs (a 10 000-grain one takes minutes);
+  // GRANULAR_BENCH_CACHE names the folder, and changing the preparation below needs a new
+  // kPreparation so old files are not reused.
+  constexpr int kPreparation = 1;
+  const char* dir_env = std::getenv("GRANULAR_BENCH_CACHE");
+  const std::filesystem::path dir = dir_env ? dir_env : "/tmp/granular-bench-cache";
+  std::ostringstream file_name;
+  file_name << "packing-v" << kPreparation << "-n" << spec.grains << "-S" << spec.size_span << "-l"
+            << spec.lambda_max << "-mu" << spec.friction << ".world";
+  const std::filesystem::path file = dir / file_name.str();
+  if (std::ifstream in(file, std::ios::binary); in) {
+    try {
+      BoxScene loaded{World::load(in), 0, 0, 0.0, 0.0};
+      // The walls are the first and the last body of a box scene.
+      const BodyTable& b = loaded.world.bodies();
+      loaded.bottom = 0;
+      loaded.top = static_cast<BodyId>(b.size() - 1);
+      loaded.period = loaded.world.period_length();
+      for (BodyId i = 0; i < b.size(); ++i)
+        if (!b.has_wall[i]) loaded.grain_area += b.mass[i];  // density 1
+      spdlog::info("loaded prepared packing {}", file.string());
+      return *cache.emplace(key, std::make_unique<BoxScene>(std::move(loaded))).first->second;
+    } catch (const std::exception& e) {
+      spdlog::warn("ignoring {}: {}", file.string(), e.what());
+    }
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   BoxSceneOptions o;
@@ -57,6 +88,9 @@ const BoxScene& dense_sheared_packing(const PackingSpec& spec) {
   spdlog::info("prepared {} grains (lambda up to {}): nu {:.4f}, {} contacts, {:.1f} s",
                spec.grains, spec.lambda_max, solid_fraction(*scene), w.contact_count(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (std::ofstream out(file, std::ios::binary); out) scene->world.save(out);
   return *cache.emplace(key, std::move(scene)).first->second;
 }
 

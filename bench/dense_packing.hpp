@@ -13,7 +13,7 @@ struct PackingSpec {
 };
 
 // A packing of spec.grains grains compressed under pressure 1 between walls (periodic in x),
-// then sheared to a small strain at inertial number 1e-3 with the top wall driven sideways.
+// then sheared for 100 steps at inertial number 1e-3 with the top wall driven sideways.
 // The scene's settings are the study's: dt 2e-3, tolerance 1.666e-4, Quad norm.
 const BoxScene& dense_sheared_packing(const PackingSpec& spec);
 

@@ -9,6 +9,7 @@ add_library(solver
   settings.cpp
   shape.cpp
   world.cpp
+  world_snapshot.cpp
 )
 target_include_directories(solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(solver PUBLIC Eigen3::Eigen spdlog::spdlog)

@@ -15,8 +15,10 @@ std::uint64_t pair_key(ContactorId a, ContactorId b) {
 }  // namespace
 
 bool NeighbourList::still_valid(const ContactorTable& c, const Period& period, double skin) const {
-  if (ref_centre_.size() != c.size() || period.length != ref_period_) return false;
-  const double limit = 0.5 * skin;
+  if (ref_centre_.size() != c.size() || period.active() != (ref_period_ > 0.0)) return false;
+  // A change of period brings pairs across the boundary closer by up to |dL|; each contactor
+  // keeps half of what is left of the skin.
+  const double limit = 0.5 * (skin - std::abs(period.length - ref_period_));
   for (std::size_t k = 0; k < c.size(); ++k) {
     const Vec2 d(period.min_image(c.centre[k].x() - ref_centre_[k].x()),
                  c.centre[k].y() - ref_centre_[k].y());

@@ -2,8 +2,8 @@
 //
 // Every contactor's box is grown by (alert + skin) / 2 on each side, so a pair left out is
 // at least alert + skin apart at the rebuild. The list stays valid while no contactor has moved
-// (translation plus the rotation of its core ends) by skin / 2 or more, and the period has not
-// changed: then any pair left out is still more than alert apart, and the narrow phase, which
+// (translation plus the rotation of its core ends) by (skin - |change of period|) / 2 or more:
+// then any pair left out is still more than alert apart, and the narrow phase, which
 // only keeps gaps below alert, finds exactly the contacts a fresh rebuild would. That is why a
 // restart may rebuild at a different step and still reproduce a run bit for bit.
 #pragma once

@@ -34,7 +34,7 @@ inline void local_solution(const SolverBody& a, const SolverBody& b, const Solve
                            double& rt) {
   const LocalVelocity u = local_velocity(a, b, r);
   const double wfn = u.n + r.bias - (r.w.nn * r.rn + r.w.nt * r.rt);
-  const double wft = u.t - (r.w.nt * r.rn + r.w.tt * r.rt);
+  const double wft = u.t + r.bias_t - (r.w.nt * r.rn + r.w.tt * r.rt);
   solve_coulomb(r.w, r.mu, wfn, wft, rn, rt);
 }
 

@@ -49,7 +49,8 @@ struct SolverRow {
   double an, at, bn, bt;
   Delassus w;
   double mu;
-  double bias;  // the gap term above
+  double bias;    // the gap term above, plus any imposed relative normal velocity
+  double bias_t;  // imposed relative tangential velocity (a changing period's image motion)
   double rn, rt;
 };
 

@@ -44,11 +44,18 @@ void World::set_settings(const Settings& settings) {
   topology_changed_ = true;  // alert distance or skin may have changed: rebuild the candidates
 }
 
+void World::set_period_rate(double rate) {
+  if (!period_.active()) refuse("period rate", rate, "needs a periodic world");
+  if (!std::isfinite(rate)) refuse("period rate", rate, "must be finite");
+  period_rate_ = rate;
+}
+
 void World::set_period_length(double length) {
   if (!(length > 0.0) || !std::isfinite(length))
     refuse("period length", length, "must be finite and > 0");
   settings_.period_length = length;
   period_.length = length;
+  topology_changed_ = true;
 }
 
 BodyId World::add_body(const Vec2& position, double angle, double mass, double inertia) {
@@ -248,6 +255,14 @@ void World::build_rows() {
     // the rest of the step (nlgs.hpp).
     const double g = contacts_.gap[k];
     r.bias = g > 0.0 ? g / (theta * dt) : 0.0;
+    r.bias_t = 0.0;
+    if (period_rate_ != 0.0 && contacts_.branch_shift[k].x() != 0.0) {
+      // b is seen through k periods; its image moves at k dL/dt along x.
+      const double v_image =
+          std::nearbyint(contacts_.branch_shift[k].x() / period_.length) * period_rate_;
+      r.bias += v_image * n.x();
+      r.bias_t = v_image * t.x();
+    }
     r.rn = contacts_.rn[k];
     r.rt = contacts_.rt[k];
   }
@@ -284,6 +299,12 @@ StepReport World::step() {
   // 1-3: the mid-step configuration q + (1 - theta) dt v, where contacts are detected (as in
   // LMGC90): with the rest of the step taken at the end velocity, every impulse then acts at
   // the configuration it is computed at, and linear and angular momentum are conserved.
+  const double period_start = period_.length;
+  if (period_rate_ != 0.0) {
+    period_.length = period_start + (1.0 - settings_.theta) * dt * period_rate_;
+    if (!(period_.length > 0.0))
+      refuse("period length", period_.length, "must stay > 0 under the period rate");
+  }
   advance_positions(1.0 - settings_.theta);
   refresh_contactor_poses();
   rep.neighbour_rebuild =
@@ -342,6 +363,10 @@ StepReport World::step() {
   }
 
   // 6: positions, the rest of the step at the end velocity.
+  if (period_rate_ != 0.0) {
+    period_.length = period_start + dt * period_rate_;
+    settings_.period_length = period_.length;
+  }
   advance_positions(settings_.theta);
   time_ += dt;
 

@@ -15,6 +15,7 @@
 // pressure 1.
 #pragma once
 
+#include <iosfwd>
 #include <span>
 #include <vector>
 
@@ -60,6 +61,12 @@ class World {
   void set_force(BodyId body, Axis axis, double force);
   void set_velocity(BodyId body, const Vec2& v, double angular);
   void set_period_length(double length);
+  // The period length changes at `rate` (length per time) from the next step on: a contact
+  // across the boundary sees the image of its far grain move at k * rate along x (k periods
+  // away), so the box is strained from its periodic boundary, not by moving every grain.
+  // Used to bring the horizontal stress to a target in a periodic box. 0 stops it.
+  void set_period_rate(double rate);
+  double period_length() const { return period_.length; }
   void set_settings(const Settings& settings);
   // Benchmarks only: run the general shape dispatch even in a disks-only scene, to measure
   // what the disks-only shortcut saves.
@@ -82,6 +89,13 @@ class World {
   // Assembled only when asked (the stepping itself never builds these).
   void contact_records(std::vector<ContactRecord>& out) const;
 
+  // --- snapshots (world_snapshot.cpp) -------------------------------------------------------
+  // The complete state, bit for bit: a world loaded from a snapshot takes exactly the steps
+  // the saved one would have taken. Binary, little-endian, versioned; throws std::runtime_error
+  // on a stream error or a snapshot that is not one of ours.
+  void save(std::ostream& out) const;
+  static World load(std::istream& in);
+
  private:
   BodyId add_body(const Vec2& position, double angle, double mass, double inertia);
   ContactorId add_contactor(BodyId body, ShapeKind kind, double radius, double half_length,
@@ -102,6 +116,7 @@ class World {
   StepReport last_;
   RunStats stats_;
   double time_ = 0.0;
+  double period_rate_ = 0.0;
   double dmin_ = 0.0;
   bool has_rcr_ = false;
   bool topology_changed_ = true;
