@@ -28,7 +28,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(CLI11 QUIET)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(OpenSSL REQUIRED)
 
+add_subdirectory(proto)
 add_subdirectory(solver)
 add_subdirectory(worker)
 

@@ -11,6 +11,9 @@ packages=(
   libbenchmark-dev       # micro-benchmarks in bench/
   libcli11-dev           # command-line parsing of every executable
   nlohmann-json3-dev     # JSON summaries printed by the demo and the tools
+  protobuf-compiler libprotobuf-dev   # proto/: study messages, their JSON form
+  libgrpc++-dev protobuf-compiler-grpc  # the gRPC service (server/, worker/, client/)
+  libssl-dev             # SHA-256 of canonical run parameters (OpenSSL's libcrypto)
   clang-format           # the committed .clang-format
 )
 

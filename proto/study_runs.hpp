@@ -1,0 +1,58 @@
+// A study expands into runs: one RunParams per (size span S, seed), the unit of work of the
+// queue (DESIGN.md section 5). Identical runs, from whatever study, share one canonical hash,
+// so that they are computed once.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "granular/v1/study.pb.h"
+#include "proto/study_error.hpp"
+#include "solver/run_params.hpp"
+
+namespace granular {
+
+// The study with every default filled in (solver/run_params.hpp): each unset optional scalar
+// set to its default, and seeds [1] when empty. Does not validate. Handy to store or show the
+// study that will actually run; expand_runs(with_defaults(s)) == expand_runs(s).
+granular::v1::Study with_defaults(const granular::v1::Study& study);
+
+// Validates the study (validate_study, throws StudyError), then returns its runs in this
+// order: size_spans outer, seeds inner (S0 seed0, S0 seed1, ..., S1 seed0, ...), defaults
+// applied, seeds [1] when none are given. name and description are not part of a run.
+std::vector<RunParams> expand_runs(const granular::v1::Study& study);
+
+// The canonical text of a run, the input of canonical_run_hash. ASCII, one "key=value\n" line
+// per RunParams field, in declaration order, after a format line:
+//
+//   granular-run/1
+//   shape_case=A                     A | B | CUSTOM
+//   size_span=0.5
+//   lambda_min=1
+//   lambda_max=5
+//   custom_lambda=0:1,0.5:2.5,1:5    u:lambda pairs in table order; empty when no table
+//   particles=1000
+//   seed=1
+//   friction=0.4
+//   wall_friction=0.4
+//   inertial_number=0.001
+//   pressure=1
+//   target_strain=4
+//   time_step=0.002
+//   tolerance=0.0001666
+//   max_iterations=10000
+//   theta=0.5
+//   output_every_strain=0.01
+//   checkpoint_every_strain=0.1
+//
+// Integers in decimal. Doubles as the shortest decimal that reads back as the same double
+// (std::to_chars), so every bit counts and the text is the same on every host and locale;
+// -0 is written as 0, nan as "nan", infinities as "inf" / "-inf". Adding, removing or
+// reinterpreting a field of RunParams must change the format line (granular-run/2), which
+// changes every hash; study_runs.cpp refuses to compile when RunParams gains or loses a field.
+std::string canonical_run_text(const RunParams& run);
+
+// SHA-256 of canonical_run_text(run), 64 lowercase hex digits.
+std::string canonical_run_hash(const RunParams& run);
+
+}  // namespace granular
