@@ -2,12 +2,17 @@
 add_library(solver
   box_scene.cpp
   broad_phase.cpp
+  connectivity.cpp
   contact_set.cpp
+  deposition.cpp
   narrow_phase.cpp
   neighbour_list.cpp
   nlgs.cpp
+  sample.cpp
   settings.cpp
   shape.cpp
+  simple_shear.cpp
+  stress.cpp
   world.cpp
   world_snapshot.cpp
 )

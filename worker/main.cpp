@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "worker/demo_command.hpp"
+#include "worker/run_command.hpp"
 
 int main(int argc, char** argv) {
   // Logs go to stderr so stdout stays machine-readable; SPDLOG_LEVEL=debug for more.
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   CLI::App app{"granular-worker: contact-dynamics engine runner"};
   app.require_subcommand(1);
   granular::register_demo_command(app);
+  granular::register_run_command(app);
   try {
     CLI11_PARSE(app, argc, argv);
   } catch (const std::exception& e) {

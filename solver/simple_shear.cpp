@@ -1,0 +1,469 @@
+#include "solver/simple_shear.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <istream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "solver/connectivity.hpp"
+#include "solver/deposition.hpp"
+#include "solver/sample.hpp"
+#include "solver/stress.hpp"
+
+namespace granular {
+
+namespace {
+
+constexpr int kMaterialGrain = 0;
+constexpr int kMaterialWall = 1;
+
+Settings settings_for(const RunParams& p) {
+  Settings s;
+  s.time_step = p.time_step;
+  s.theta = p.theta;
+  s.tolerance = p.tolerance;
+  s.max_iterations = p.max_iterations;
+  s.friction = FrictionTable(p.friction);
+  s.friction.set(kMaterialGrain, kMaterialWall, p.wall_friction);
+  s.friction.set(kMaterialWall, kMaterialWall, 0.0);
+  s.validate();
+  return s;
+}
+
+MeanStd mean_std(const std::vector<double>& v) {
+  MeanStd m;
+  if (v.empty()) return m;
+  for (double x : v)
+    m.mean += x;
+  m.mean /= double(v.size());
+  for (double x : v)
+    m.std += (x - m.mean) * (x - m.mean);
+  m.std = std::sqrt(m.std / double(v.size()));
+  return m;
+}
+
+}  // namespace
+
+const std::vector<std::string>& series_columns() {
+  static const std::vector<std::string> names = {"step",
+                                                 "strain",
+                                                 "time",
+                                                 "solid_fraction",
+                                                 "sigma_xx",
+                                                 "sigma_yy",
+                                                 "sigma_xy",
+                                                 "p",
+                                                 "q",
+                                                 "q_over_p",
+                                                 "coordination",
+                                                 "floating_fraction",
+                                                 "wall_normal",
+                                                 "wall_shear",
+                                                 "nlgs_iterations",
+                                                 "nlgs_residual",
+                                                 "max_penetration",
+                                                 "kinetic_energy"};
+  return names;
+}
+
+std::string series_csv_line(const SeriesRow& r) {
+  std::ostringstream o;
+  o.precision(10);
+  o << r.step << ',' << r.strain << ',' << r.time << ',' << r.solid_fraction << ',' << r.sxx << ','
+    << r.syy << ',' << r.sxy << ',' << r.p << ',' << r.q << ',' << r.q_over_p << ','
+    << r.coordination << ',' << r.floating_fraction << ',' << r.wall_normal << ',' << r.wall_shear
+    << ',' << r.nlgs_iterations << ',' << r.nlgs_residual << ',' << r.max_penetration << ','
+    << r.kinetic_energy;
+  return o.str();
+}
+
+SimpleShear::SimpleShear(const RunParams& p) : params_(p), world_(settings_for(p)) {
+  if (!(p.pressure > 0.0) || !std::isfinite(p.pressure))
+    throw std::invalid_argument("pressure must be finite and > 0");
+  if (!(p.inertial_number > 0.0) || !std::isfinite(p.inertial_number))
+    throw std::invalid_argument("inertial_number must be finite and > 0");
+  if (!(p.target_strain > 0.0) || !std::isfinite(p.target_strain))
+    throw std::invalid_argument("target_strain must be finite and > 0");
+  const std::vector<GrainDraw> grains = draw_grains(p);
+  mean_size_ = number_mean_size(grains);
+  const double period = suggested_period(grains);
+  const Deposit dep = deposit_grains(grains, period, p.seed);
+  Settings s = world_.settings();
+  s.period_length = dep.period;
+  world_.set_settings(s);
+
+  for (const PlacedGrain& g : dep.grains)
+    grain_area_ += rcr_area(g.d, g.lambda);
+  // Each wall weighs about one layer of grains: light enough for the solver to converge well,
+  // heavy enough to average the grains' impacts.
+  const double wall_mass = grain_area_ * mean_size_ / std::max(dep.height, mean_size_);
+  bottom_ = world_.add_wall(0.0, +1, wall_mass, kMaterialWall);
+  bottom_wall_ = 0;
+  for (const PlacedGrain& g : dep.grains)
+    world_.add_grain(g.position, g.angle, g.d, g.lambda, kMaterialGrain, 1.0);
+  top_ = world_.add_wall(dep.height + 0.01 * mean_size_, -1, wall_mass, kMaterialWall);
+  top_wall_ = static_cast<ContactorId>(world_.contactors().size() - 1);
+  world_.set_dof(top_, kY, DofMode::Free);
+  world_.set_force(top_, kY, -p.pressure * dep.period);
+  shear_rate_ = p.inertial_number * std::sqrt(p.pressure / 1.0) / mean_size_;
+}
+
+SimpleShear::SimpleShear(Resume, const RunParams& params, World world)
+    : params_(params), world_(std::move(world)) {}
+
+double SimpleShear::wall_level(ContactorId wall) const {
+  const BodyId b = world_.contactors().body[wall];
+  return world_.bodies().position[b].y() + world_.contactors().offset[wall].y();
+}
+
+double SimpleShear::height() const {
+  return wall_level(top_wall_) - wall_level(bottom_wall_);
+}
+
+double SimpleShear::strain() const {
+  return h0_ > 0.0 ? wall_velocity_ * double(shear_step_) * params_.time_step / h0_ : 0.0;
+}
+
+std::int64_t SimpleShear::shear_steps_total() const {
+  return std::max<std::int64_t>(
+      1, std::llround(params_.target_strain / (shear_rate_ * params_.time_step)));
+}
+
+namespace {
+
+// Force of the sample on `body`, summed over the records.
+Vec2 force_on(BodyId body, const std::vector<ContactRecord>& records) {
+  Vec2 f = Vec2::Zero();
+  for (const ContactRecord& r : records) {
+    const Vec2 fr = r.fn * r.normal + r.ft * perp(r.normal);
+    if (r.body_b == body) f += fr;
+    if (r.body_a == body) f -= fr;
+  }
+  return f;
+}
+
+}  // namespace
+
+void SimpleShear::accumulate() {
+  world_.contact_records(records_);
+  const double L = world_.period_length();
+  const StressState st = contact_stress(world_, records_, L * height());
+  const Vec2 f = force_on(top_, records_);
+  sums_.xx += st.xx;
+  sums_.yy += st.yy;
+  sums_.xy += st.xy;
+  sums_.yx += st.yx;
+  sums_.wall_x += f.x() / L;
+  sums_.wall_y += f.y() / L;
+  ++sums_.samples;
+}
+
+SeriesRow SimpleShear::measure() const {
+  std::vector<ContactRecord> records;
+  world_.contact_records(records);
+  const double L = world_.period_length();
+  const double volume = L * height();
+  StressState st = contact_stress(world_, records, volume);
+  Vec2 wall = force_on(top_, records) / L;
+  if (sums_.samples > 0) {
+    const double n = sums_.samples;
+    st.xx = sums_.xx / n;
+    st.yy = sums_.yy / n;
+    st.xy = sums_.xy / n;
+    st.yx = sums_.yx / n;
+    stress_invariants(st);
+    wall = Vec2(sums_.wall_x / n, sums_.wall_y / n);
+  }
+  const Connectivity con = connectivity(world_, records);
+  const StepReport& last = world_.last_report();
+  SeriesRow row;
+  row.step = world_.stats().steps;
+  row.strain = strain();
+  row.time = world_.time();
+  row.solid_fraction = grain_area_ / volume;
+  row.sxx = st.xx;
+  row.syy = st.yy;
+  row.sxy = 0.5 * (st.xy + st.yx);
+  row.p = st.p;
+  row.q = st.q;
+  row.q_over_p = st.q_over_p();
+  row.coordination = con.coordination;
+  row.floating_fraction = con.floating_fraction();
+  // The sample pushes the top wall up (+y): wall_normal is P at equilibrium.
+  row.wall_normal = wall.y();
+  row.wall_shear = wall.x();
+  row.nlgs_iterations = last.iterations;
+  row.nlgs_residual = last.residual;
+  row.max_penetration = last.max_penetration;
+  row.kinetic_energy = last.kinetic_energy;
+  return row;
+}
+
+CompressionReport SimpleShear::compress(std::int64_t max_steps) {
+  if (phase_ != ShearPhase::Built)
+    throw std::logic_error("compress: the sample is already compressed");
+  const double dt = params_.time_step, P = params_.pressure;
+  const int sample_every = 20;
+  const std::size_t window = static_cast<std::size_t>(std::ceil(2.0 / (dt * sample_every)));
+  if (max_steps <= 0) max_steps = std::max<std::int64_t>(20000, std::llround(200.0 / dt));
+  // The period length is a degree of freedom with the top wall's mass, driven by the
+  // horizontal stress: M dL'/dt = (sigma_xx - P) h, integrated explicitly once per step
+  // (a barostat). The vertical direction is the top wall under the force P L.
+  const double period_mass = world_.bodies().mass[top_];
+  double period_rate = 0.0;
+  std::deque<double> nu, pr, sx, sy;
+  std::vector<ContactRecord> records;
+  CompressionReport rep;
+  for (std::int64_t s = 1; s <= max_steps; ++s) {
+    world_.step();
+    rep.steps = s;
+    world_.contact_records(records);
+    const double L = world_.period_length(), h = height();
+    const StressState st = contact_stress(world_, records, L * h);
+    period_rate += dt * (st.xx - P) * h / period_mass;
+    world_.set_period_rate(period_rate);
+    world_.set_force(top_, kY, -P * L);
+    if (s % sample_every != 0) continue;
+    nu.push_back(grain_area_ / (L * h));
+    pr.push_back(st.p);
+    sx.push_back(st.xx);
+    sy.push_back(st.yy);
+    if (nu.size() > window) {
+      nu.pop_front();
+      pr.pop_front();
+      sx.pop_front();
+      sy.pop_front();
+    }
+    if (nu.size() < window) continue;
+    const auto [lo, hi] = std::minmax_element(nu.begin(), nu.end());
+    double nu_mean = 0.0, p_mean = 0.0;
+    for (std::size_t i = 0; i < window; ++i) {
+      nu_mean += nu[i];
+      p_mean += pr[i];
+    }
+    nu_mean /= double(window);
+    p_mean /= double(window);
+    if ((*hi - *lo) < 1e-3 * nu_mean && std::abs(p_mean - P) < 0.01 * P) {
+      rep.reached = true;
+      break;
+    }
+  }
+  world_.set_period_rate(0.0);
+  world_.set_force(top_, kY, -P * world_.period_length());
+  // Stresses of a rigid packing fluctuate from step to step: report the means of the last
+  // window (the criterion's), the solid fraction as it stands.
+  auto mean = [](const std::deque<double>& v) {
+    double m = 0.0;
+    for (double x : v)
+      m += x;
+    return v.empty() ? 0.0 : m / double(v.size());
+  };
+  rep.solid_fraction = grain_area_ / (world_.period_length() * height());
+  rep.p = mean(pr);
+  rep.sxx_over_syy = mean(sy) != 0.0 ? mean(sx) / mean(sy) : 0.0;
+  rep.period = world_.period_length();
+  rep.height = height();
+  if (!rep.reached)
+    spdlog::warn(
+        "compression stopped after {} steps before meeting its criteria (nu {:.4f}, p {:.4f})",
+        rep.steps, rep.solid_fraction, rep.p);
+  compression_ = rep;
+  phase_ = ShearPhase::Compressed;
+  start_shear();
+  return rep;
+}
+
+void SimpleShear::start_shear() {
+  std::vector<ContactRecord> records;
+  world_.contact_records(records);
+  const double touching = 0.01 * world_.dmin();
+  const ContactorTable& c = world_.contactors();
+  for (const ContactRecord& r : records) {
+    if (r.b != bottom_wall_ && r.b != top_wall_) continue;
+    if (!(r.gap <= touching)) continue;
+    const BodyId grain = c.body[r.a];
+    if (world_.bodies().absorbed[grain] || grain == bottom_ || grain == top_) continue;
+    world_.attach(grain, r.b == bottom_wall_ ? bottom_ : top_);
+  }
+  h0_ = height();
+  wall_velocity_ = shear_rate_ * h0_;
+  world_.set_dof(top_, kX, DofMode::Imposed, wall_velocity_);
+  world_.set_dof(top_, kY, DofMode::Free);
+  world_.set_force(top_, kY, -params_.pressure * world_.period_length());
+  shear_step_ = 0;
+  series_.clear();
+  series_.push_back(measure());
+  phase_ = ShearPhase::Shearing;
+}
+
+bool SimpleShear::shear(const ShearObserver& obs) {
+  if (phase_ == ShearPhase::Built) throw std::logic_error("shear: compress the sample first");
+  if (phase_ == ShearPhase::Done) return true;
+  const double per_step = shear_rate_ * params_.time_step;
+  const std::int64_t out_every =
+      std::max<std::int64_t>(1, std::llround(params_.output_every_strain / per_step));
+  const std::int64_t chk_every =
+      std::max<std::int64_t>(1, std::llround(params_.checkpoint_every_strain / per_step));
+  const std::int64_t total = shear_steps_total();
+  while (shear_step_ < total) {
+    if (obs.should_stop && obs.should_stop()) return false;
+    world_.step();
+    ++shear_step_;
+    accumulate();
+    if (shear_step_ % out_every == 0 || shear_step_ == total) {
+      series_.push_back(measure());
+      sums_ = Sums{};
+      if (obs.on_row) obs.on_row(series_.back());
+    }
+    if (shear_step_ % chk_every == 0 && shear_step_ < total && obs.on_checkpoint)
+      obs.on_checkpoint();
+  }
+  phase_ = ShearPhase::Done;
+  return true;
+}
+
+SteadyState SimpleShear::steady_state() const {
+  SteadyState s;
+  s.from_strain = 0.8 * params_.target_strain;
+  std::vector<double> nu, qp, p, z, c0;
+  for (const SeriesRow& r : series_) {
+    if (r.strain + 1e-12 < s.from_strain) continue;
+    nu.push_back(r.solid_fraction);
+    qp.push_back(r.q_over_p);
+    p.push_back(r.p);
+    z.push_back(r.coordination);
+    c0.push_back(r.floating_fraction);
+  }
+  s.rows = static_cast<int>(nu.size());
+  s.solid_fraction = mean_std(nu);
+  s.q_over_p = mean_std(qp);
+  s.p = mean_std(p);
+  s.coordination = mean_std(z);
+  s.floating_fraction = mean_std(c0);
+  return s;
+}
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'R', 'N', 'S', 'H', 'E', 'A', 'R'};
+constexpr std::uint32_t kVersion = 1;
+
+template <class T>
+void put(std::ostream& o, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void get(std::istream& i, T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  i.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!i) throw std::runtime_error("shear checkpoint: truncated");
+}
+
+// The fields that identify the run a checkpoint belongs to.
+template <class F>
+void identity(const RunParams& p, F&& f) {
+  f(p.particles);
+  f(p.seed);
+  f(p.size_span);
+  f(p.lambda_min);
+  f(p.lambda_max);
+  f(p.time_step);
+  f(p.inertial_number);
+  f(p.pressure);
+  f(p.friction);
+  f(p.wall_friction);
+}
+
+}  // namespace
+
+void SimpleShear::save_checkpoint(std::ostream& out) const {
+  out.write(kMagic, sizeof kMagic);
+  put(out, kVersion);
+  identity(params_, [&](const auto& v) { put(out, v); });
+  put(out, bottom_);
+  put(out, top_);
+  put(out, bottom_wall_);
+  put(out, top_wall_);
+  put(out, grain_area_);
+  put(out, mean_size_);
+  put(out, shear_rate_);
+  put(out, wall_velocity_);
+  put(out, h0_);
+  put(out, shear_step_);
+  put(out, phase_);
+  put(out, compression_);
+  put(out, sums_);
+  put(out, static_cast<std::uint64_t>(series_.size()));
+  for (const SeriesRow& r : series_)
+    put(out, r);
+  world_.save(out);
+  if (!out) throw std::runtime_error("shear checkpoint: write failed");
+}
+
+SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& params) {
+  char magic[sizeof kMagic];
+  in.read(magic, sizeof magic);
+  if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
+    throw std::runtime_error("shear checkpoint: not a granular shear checkpoint");
+  std::uint32_t version = 0;
+  get(in, version);
+  if (version != kVersion) throw std::runtime_error("shear checkpoint: unsupported version");
+  bool same = true;
+  identity(params, [&](const auto& expected) {
+    std::remove_cvref_t<decltype(expected)> v{};
+    get(in, v);
+    if (std::memcmp(&v, &expected, sizeof v) != 0) same = false;
+  });
+  if (!same) throw std::runtime_error("shear checkpoint: made for other run parameters");
+  BodyId bottom, top;
+  ContactorId bw, tw;
+  get(in, bottom);
+  get(in, top);
+  get(in, bw);
+  get(in, tw);
+  double area, mean, rate, vel, h0;
+  std::int64_t step;
+  ShearPhase phase;
+  CompressionReport comp;
+  get(in, area);
+  get(in, mean);
+  get(in, rate);
+  get(in, vel);
+  get(in, h0);
+  get(in, step);
+  get(in, phase);
+  get(in, comp);
+  Sums sums;
+  get(in, sums);
+  std::uint64_t rows = 0;
+  get(in, rows);
+  if (rows > (1ull << 26)) throw std::runtime_error("shear checkpoint: corrupt series length");
+  std::vector<SeriesRow> series(rows);
+  for (SeriesRow& r : series)
+    get(in, r);
+  SimpleShear s(Resume{}, params, World::load(in));
+  s.bottom_ = bottom;
+  s.top_ = top;
+  s.bottom_wall_ = bw;
+  s.top_wall_ = tw;
+  s.grain_area_ = area;
+  s.mean_size_ = mean;
+  s.shear_rate_ = rate;
+  s.wall_velocity_ = vel;
+  s.h0_ = h0;
+  s.shear_step_ = step;
+  s.phase_ = phase;
+  s.compression_ = comp;
+  s.sums_ = sums;
+  s.series_ = std::move(series);
+  return s;
+}
+
+}  // namespace granular

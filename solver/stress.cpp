@@ -1,0 +1,70 @@
+#include "solver/stress.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace granular {
+
+void stress_invariants(StressState& s) {
+  const double sym = 0.5 * (s.xy + s.yx);
+  const double centre = 0.5 * (s.xx + s.yy);
+  const double radius = std::hypot(0.5 * (s.xx - s.yy), sym);
+  s.p = centre;
+  s.q = radius;
+  double angle = 0.5 * std::atan2(2.0 * sym, s.xx - s.yy);
+  if (angle < 0.0) angle += std::numbers::pi;
+  s.major_angle = angle;
+}
+
+StressState contact_stress(const World& world, const std::vector<ContactRecord>& contacts,
+                           double volume) {
+  StressState s;
+  const ContactorTable& c = world.contactors();
+  const BodyTable& bodies = world.bodies();
+  auto add = [&](const Vec2& f, const Vec2& l) {
+    s.xx += f.x() * l.x();
+    s.xy += f.x() * l.y();
+    s.yx += f.y() * l.x();
+    s.yy += f.y() * l.y();
+  };
+  // Grains glued to a wall pass their load to it inside one rigid body, not through contacts:
+  // each gets a virtual contact from its centre to the wall line carrying the force it takes
+  // from the free grains, so the sum covers the whole height between the wall lines.
+  bool glued = false;
+  for (BodyId b = 0; b < bodies.size() && !glued; ++b)
+    glued = bodies.has_wall[b] && c.size() > 0;
+  std::vector<Vec2> carried;
+  std::vector<double> level;
+  if (glued) {
+    carried.assign(c.size(), Vec2::Zero());
+    level.assign(bodies.size(), 0.0);
+    for (ContactorId k = 0; k < c.size(); ++k)
+      if (c.kind[k] == ShapeKind::Wall) level[c.body[k]] = c.centre[k].y();
+  }
+  auto is_glued = [&](ContactorId k) {
+    return c.kind[k] != ShapeKind::Wall && bodies.has_wall[c.body[k]];
+  };
+  for (const ContactRecord& r : contacts) {
+    const Vec2 f = r.fn * r.normal + r.ft * perp(r.normal);
+    const Vec2 l = c.kind[r.b] == ShapeKind::Wall ? Vec2(r.point - c.centre[r.a]) : r.branch;
+    add(f, l);
+    if (glued) {
+      if (is_glued(r.a)) carried[r.a] -= f;
+      if (is_glued(r.b)) carried[r.b] += f;
+    }
+  }
+  if (glued) {
+    for (ContactorId k = 0; k < c.size(); ++k) {
+      if (!is_glued(k)) continue;
+      add(carried[k], Vec2(0.0, level[c.body[k]] - c.centre[k].y()));
+    }
+  }
+  s.xx /= volume;
+  s.xy /= volume;
+  s.yx /= volume;
+  s.yy /= volume;
+  stress_invariants(s);
+  return s;
+}
+
+}  // namespace granular
