@@ -33,18 +33,6 @@ ShapeCase shape_case_of(Study::ShapeCase c) {
                    "case must be A, B or CUSTOM (got " + std::to_string(static_cast<int>(c)) + ")");
 }
 
-std::string_view shape_case_name(ShapeCase c) {
-  switch (c) {
-    case ShapeCase::A:
-      return "A";
-    case ShapeCase::B:
-      return "B";
-    case ShapeCase::Custom:
-      return "CUSTOM";
-  }
-  return "?";
-}
-
 void append_double(std::string& out, double v) {
   if (v == 0.0) v = 0.0;  // -0 -> 0
   std::array<char, 64> buf{};
@@ -149,7 +137,7 @@ std::string canonical_run_text(const RunParams& run) {
 
   std::string out = "granular-run/1\n";
   out += "shape_case=";
-  out += shape_case_name(shape_case);
+  out += to_string(shape_case);
   out += '\n';
   line(out, "size_span", size_span);
   line(out, "lambda_min", lambda_min);

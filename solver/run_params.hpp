@@ -16,6 +16,16 @@ enum class ShapeCase : unsigned char {
   Custom,  // lambda from a table of (normalised size u in [0, 1], lambda), linear in between
 };
 
+// "A", "B" or "CUSTOM": the names the study files use.
+inline const char* to_string(ShapeCase c) {
+  switch (c) {
+    case ShapeCase::A: return "A";
+    case ShapeCase::B: return "B";
+    case ShapeCase::Custom: return "CUSTOM";
+  }
+  return "?";
+}
+
 struct RunParams {
   // Sample
   ShapeCase shape_case = ShapeCase::A;

@@ -39,21 +39,9 @@ struct RunArgs {
   std::int64_t compress_steps = 0;
 };
 
-const char* case_name(ShapeCase c) {
-  switch (c) {
-    case ShapeCase::A:
-      return "A";
-    case ShapeCase::B:
-      return "B";
-    case ShapeCase::Custom:
-      return "CUSTOM";
-  }
-  return "?";
-}
-
 std::string run_name(const RunParams& p) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%s-S%.3f-seed%llu", case_name(p.shape_case), p.size_span,
+  std::snprintf(buf, sizeof buf, "%s-S%.3f-seed%llu", to_string(p.shape_case), p.size_span,
                 static_cast<unsigned long long>(p.seed));
   return buf;
 }
@@ -91,7 +79,7 @@ json run_summary(const RunParams& p, const std::string& hash, const SimpleShear&
                  const fs::path& csv) {
   const SteadyState s = run.steady_state();
   const CompressionReport& c = run.compression();
-  return {{"case", case_name(p.shape_case)},
+  return {{"case", to_string(p.shape_case)},
           {"size_span", p.size_span},
           {"seed", p.seed},
           {"params_hash", hash},
