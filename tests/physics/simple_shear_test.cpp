@@ -26,7 +26,9 @@ RunParams disks_params() {
   return p;
 }
 
-// One compressed and sheared sample shared by the tests below (about half a minute).
+// One compressed and sheared sample (about half a minute), checked by the test below. ctest runs
+// every test in a process of its own, so the checks on it are one test rather than several
+// that would each prepare it again.
 const SimpleShear& sheared_disks() {
   static SimpleShear* run = [] {
     auto* r = new SimpleShear(disks_params());
@@ -37,7 +39,7 @@ const SimpleShear& sheared_disks() {
   return *run;
 }
 
-TEST(SimpleShear, CompressionReachesThePressureWithASteadySolidFraction) {
+void compression_reaches_the_pressure() {
   const CompressionReport& c = sheared_disks().compression();
   EXPECT_TRUE(c.reached);
   EXPECT_NEAR(c.p, 1.0, 0.01);  // p = P within 1 % (window mean)
@@ -47,7 +49,7 @@ TEST(SimpleShear, CompressionReachesThePressureWithASteadySolidFraction) {
   EXPECT_LT(c.solid_fraction, 0.87);
 }
 
-TEST(SimpleShear, WallVelocityFollowsTheInertialNumber) {
+void wall_velocity_follows_the_inertial_number() {
   const SimpleShear& run = sheared_disks();
   const RunParams p = disks_params();
   const double mean_d = number_mean_size(draw_grains(p));
@@ -62,7 +64,7 @@ TEST(SimpleShear, WallVelocityFollowsTheInertialNumber) {
   EXPECT_NEAR(run.strain(), p.target_strain, gamma_dot * p.time_step);
 }
 
-TEST(SimpleShear, SteadyStressBalancesTheWallForces) {
+void steady_stress_balances_the_wall_forces() {
   const SimpleShear& run = sheared_disks();
   double syy = 0.0, sxy = 0.0, wall_n = 0.0, wall_s = 0.0;
   int n = 0;
@@ -84,6 +86,21 @@ TEST(SimpleShear, SteadyStressBalancesTheWallForces) {
   EXPECT_NEAR(syy / wall_n, 1.0, 0.03);
   EXPECT_LT(sxy, 0.0);
   EXPECT_NEAR(sxy / wall_s, 1.0, 0.08);
+}
+
+TEST(SimpleShear, SmallDiskSampleCompressesShearsAndBalances) {
+  {
+    SCOPED_TRACE("compression reaches the pressure with a steady solid fraction");
+    compression_reaches_the_pressure();
+  }
+  {
+    SCOPED_TRACE("the wall velocity follows the inertial number");
+    wall_velocity_follows_the_inertial_number();
+  }
+  {
+    SCOPED_TRACE("the steady stress balances the wall forces");
+    steady_stress_balances_the_wall_forces();
+  }
 }
 
 // Disabled: with the period frozen during shear, sigma_xx of this small sample keeps growing
