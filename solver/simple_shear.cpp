@@ -316,7 +316,10 @@ bool SimpleShear::shear(const ShearObserver& obs) {
     world_.step();
     ++shear_step_;
     accumulate();
-    if (shear_step_ % out_every == 0 || shear_step_ == total) {
+    // A row every out_every steps; the last, shorter interval only if it holds at least half
+    // as many samples (its means would be noisier than the others').
+    const bool last = shear_step_ == total && 2 * sums_.samples >= out_every;
+    if (shear_step_ % out_every == 0 || last) {
       series_.push_back(measure());
       sums_ = Sums{};
       if (obs.on_row) obs.on_row(series_.back());

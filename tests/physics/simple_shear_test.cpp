@@ -88,6 +88,33 @@ void steady_stress_balances_the_wall_forces() {
   EXPECT_NEAR(sxy / wall_s, 1.0, 0.08);
 }
 
+// Frictional disks (mu = 0.4) in quasi-static simple shear: q/p about 0.26-0.30 and solid
+// fraction about 0.80-0.82 (da Cruz et al., Phys. Rev. E 72, 021309 (2005); Azema & Radjai,
+// Phys. Rev. E 81, 051304 (2010), lambda = 1).
+//
+// Disabled, because it fails, for a reason found but not yet fixed: a free grain lying in a
+// pocket between two grains glued to a wall, touching both with nearly horizontal normals, is a
+// friction-locked wedge. Every load pulse from above pushes it deeper and friction holds the
+// horizontal forces, which grow step after step (79 against a typical 2-3 in this sample), so
+// sigma_xx climbs from P to about 3 P over 60 % strain while sigma_yy = P and sigma_xy match the
+// walls, and q/p reaches 0.55. The share of such grains falls as 1/height, so larger samples
+// suffer less (600 disks: sigma_xx about 1.4 P, q/p about 0.3), but seed 3 at 500 disks still
+// gave 0.55. Gluing, at the start of shear, free grains that touch two glued grains changed
+// nothing here: the wedge forms later, during shear. Candidate fixes: a deformable or
+// regularised treatment of such locked pairs, or measuring the stress away from the glued
+// layers.
+void disks_reach_published_steady_values() {
+  const SteadyState s = sheared_disks().steady_state();
+  std::printf("steady q/p %.4f +- %.4f, nu %.4f +- %.4f, Z %.3f, c0 %.3f (%d rows)\n",
+              s.q_over_p.mean, s.q_over_p.std, s.solid_fraction.mean, s.solid_fraction.std,
+              s.coordination.mean, s.floating_fraction.mean, s.rows);
+  EXPECT_GE(s.rows, 5);
+  EXPECT_GT(s.q_over_p.mean, 0.2);
+  EXPECT_LT(s.q_over_p.mean, 0.42);
+  EXPECT_GT(s.solid_fraction.mean, 0.77);
+  EXPECT_LT(s.solid_fraction.mean, 0.85);
+}
+
 TEST(SimpleShear, SmallDiskSampleCompressesShearsAndBalances) {
   {
     SCOPED_TRACE("compression reaches the pressure with a steady solid fraction");
@@ -103,25 +130,8 @@ TEST(SimpleShear, SmallDiskSampleCompressesShearsAndBalances) {
   }
 }
 
-// Disabled: with the period frozen during shear, sigma_xx of this small sample keeps growing
-// with strain (from P to about 3 P at 60 % strain) while sigma_yy stays at P and sigma_xy
-// matches the wall, so q/p climbs past the published range (0.55 here). Whether this is
-// physical for so small and fast a sample, or a defect of the shear set-up, is open (see the
-// samples-and-shear issue's note); the test stays here, to be enabled once it is understood.
 TEST(SimpleShear, DISABLED_DisksReachPublishedSteadyValues) {
-  // Frictional disks (mu = 0.4) in quasi-static simple shear: q/p about 0.26-0.30 and solid
-  // fraction about 0.80-0.82 (da Cruz et al., Phys. Rev. E 72, 021309 (2005); Azema & Radjai,
-  // Phys. Rev. E 81, 051304 (2010), lambda = 1). This sample is small (150 grains), short
-  // (60 % strain) and sheared at I = 1e-2, so the bands are wide.
-  const SteadyState s = sheared_disks().steady_state();
-  std::printf("steady q/p %.4f +- %.4f, nu %.4f +- %.4f, Z %.3f, c0 %.3f (%d rows)\n",
-              s.q_over_p.mean, s.q_over_p.std, s.solid_fraction.mean, s.solid_fraction.std,
-              s.coordination.mean, s.floating_fraction.mean, s.rows);
-  EXPECT_GE(s.rows, 5);
-  EXPECT_GT(s.q_over_p.mean, 0.2);
-  EXPECT_LT(s.q_over_p.mean, 0.42);
-  EXPECT_GT(s.solid_fraction.mean, 0.77);
-  EXPECT_LT(s.solid_fraction.mean, 0.85);
+  disks_reach_published_steady_values();
 }
 
 TEST(SimpleShear, RestartFromACheckpointIsBitIdentical) {
