@@ -19,9 +19,12 @@ enum class ShapeCase : unsigned char {
 // "A", "B" or "CUSTOM": the names the study files use.
 inline const char* to_string(ShapeCase c) {
   switch (c) {
-    case ShapeCase::A: return "A";
-    case ShapeCase::B: return "B";
-    case ShapeCase::Custom: return "CUSTOM";
+    case ShapeCase::A:
+      return "A";
+    case ShapeCase::B:
+      return "B";
+    case ShapeCase::Custom:
+      return "CUSTOM";
   }
   return "?";
 }
