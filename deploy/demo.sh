@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine (packages), builds granular and runs the main job: two small
-# studies (case A and case B, size spans 0 and 0.5, 400 grains, 30 % strain) run one after the
+# studies (case A and case B, size spans 0 and 0.5, 150 grains, 30 % strain) run one after the
 # other with `granular-worker run`. Progress on stderr; each study's results as JSON on stdout.
 # Results and time series land in ${GRANULAR_DEMO_OUT:-demo-results}/.
 set -euo pipefail

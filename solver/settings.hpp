@@ -45,6 +45,10 @@ struct Settings {
   int check_every = 10;
   double relaxation = 1.0;
   ConvergenceNorm norm = ConvergenceNorm::Quad;
+  // The warm start takes this fraction of the previous step's impulses (1: all of them). Below
+  // 1, force that no load needs any more (a statically indeterminate part, e.g. a grain locked
+  // between two parts of one rigid body) fades instead of being carried forever.
+  double warm_start_scale = 1.0;
 
   FrictionTable friction{0.4};
   Vec2 gravity{0.0, 0.0};

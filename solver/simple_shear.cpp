@@ -29,6 +29,12 @@ Settings settings_for(const RunParams& p) {
   s.theta = p.theta;
   s.tolerance = p.tolerance;
   s.max_iterations = p.max_iterations;
+  // Contact forces in a rigid packing are not unique: a grain locked between two parts of one
+  // rigid body (a pocket of a glued wall layer) can carry any self-balanced pair of forces.
+  // With the whole previous impulse as warm start, such pairs ratchet up with every load pulse
+  // (fn 79 against a typical 3 in a 150-disk shear, sigma_xx climbing to 3 P); 90 % of it lets
+  // force no load needs fade, for about 40 % more NLGS sweeps (docs/protocol.md).
+  s.warm_start_scale = 0.9;
   s.friction = FrictionTable(p.friction);
   s.friction.set(kMaterialGrain, kMaterialWall, p.wall_friction);
   s.friction.set(kMaterialWall, kMaterialWall, 0.0);

@@ -263,8 +263,8 @@ void World::build_rows() {
       r.bias += v_image * n.x();
       r.bias_t = v_image * t.x();
     }
-    r.rn = contacts_.rn[k];
-    r.rt = contacts_.rt[k];
+    r.rn = settings_.warm_start_scale * contacts_.rn[k];
+    r.rt = settings_.warm_start_scale * contacts_.rt[k];
   }
 }
 

@@ -16,7 +16,7 @@ namespace granular {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'R', 'N', 'W', 'O', 'R', 'L', 'D'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 // Types written as their bytes: trivially copyable ones, and Eigen's fixed 2-vector (two
 // doubles, whose copy constructor merely hides that).
@@ -79,6 +79,7 @@ void settings_fields(IO& io, S& s) {
   io.pod(s.check_every);
   io.pod(s.relaxation);
   io.pod(s.norm);
+  io.pod(s.warm_start_scale);
   io.pod(s.gravity);
   io.pod(s.alert_distance);
   io.pod(s.neighbour_skin);
