@@ -31,7 +31,7 @@ const BoxScene& dense_sheared_packing(const PackingSpec& spec) {
   // Prepared packings are kept on disk between runs (a 10 000-grain one takes minutes);
   // GRANULAR_BENCH_CACHE names the folder, and changing the preparation below needs a new
   // kPreparation so old files are not reused.
-  constexpr int kPreparation = 1;
+  constexpr int kPreparation = 2;  // 2: world snapshot format 2
   const char* dir_env = std::getenv("GRANULAR_BENCH_CACHE");
   const std::filesystem::path dir = dir_env ? dir_env : "/tmp/granular-bench-cache";
   std::ostringstream file_name;
