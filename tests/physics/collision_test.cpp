@@ -12,32 +12,18 @@
 #include <vector>
 
 #include "solver/world.hpp"
+#include "tests/support/momentum.hpp"
 
 namespace granular {
 namespace {
+using testing::momentum;
+using testing::momentum_scale;
 
 Settings free_space(double mu, double dt = 1e-3) {
   Settings s;
   s.time_step = dt;
   s.tolerance = 1e-10;
   s.friction = FrictionTable(mu);
-  return s;
-}
-
-Vec2 momentum(const World& w) {
-  const BodyTable& b = w.bodies();
-  Vec2 p = Vec2::Zero();
-  for (BodyId i = 0; i < b.size(); ++i)
-    p += b.mass[i] * b.velocity[i];
-  return p;
-}
-
-// Sum of |m v|: the scale against which momentum errors are read.
-double momentum_scale(const World& w) {
-  const BodyTable& b = w.bodies();
-  double s = 0.0;
-  for (BodyId i = 0; i < b.size(); ++i)
-    s += b.mass[i] * b.velocity[i].norm();
   return s;
 }
 

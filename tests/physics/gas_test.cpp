@@ -17,9 +17,12 @@
 #include <vector>
 
 #include "solver/world.hpp"
+#include "tests/support/momentum.hpp"
 
 namespace granular {
 namespace {
+using testing::momentum;
+using testing::momentum_scale;
 
 constexpr int kColumns = 10, kRows = 20;  // 200 grains
 constexpr double kCell = 3.2;             // longest grain: d 1.2, lambda 2.5, length 3.0
@@ -45,22 +48,6 @@ World make_gas(std::uint64_t seed, double tolerance) {
     }
   }
   return w;
-}
-
-Vec2 momentum(const World& w) {
-  const BodyTable& b = w.bodies();
-  Vec2 p = Vec2::Zero();
-  for (BodyId i = 0; i < b.size(); ++i)
-    p += b.mass[i] * b.velocity[i];
-  return p;
-}
-
-double momentum_scale(const World& w) {
-  const BodyTable& b = w.bodies();
-  double s = 0.0;
-  for (BodyId i = 0; i < b.size(); ++i)
-    s += b.mass[i] * b.velocity[i].norm();
-  return s;
 }
 
 double kinetic_energy(const World& w) {

@@ -9,23 +9,14 @@
 #include <vector>
 
 #include "solver/world.hpp"
+#include "tests/support/refusal.hpp"
 
 namespace granular {
 namespace {
+using testing::refusal;
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Runs `f`, expects std::invalid_argument, and returns its message ("" when none was thrown).
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no std::invalid_argument thrown";
-  return "";
-}
 
 struct BadSetting {
   std::string field;  // must appear in the message

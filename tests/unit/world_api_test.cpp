@@ -8,22 +8,13 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "tests/support/refusal.hpp"
 
 namespace granular {
 namespace {
+using testing::refusal;
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-
-// Runs `f`, expects std::invalid_argument, and returns its message ("" when none was thrown).
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no std::invalid_argument thrown";
-  return "";
-}
 
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
