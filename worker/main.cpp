@@ -1,5 +1,5 @@
 // granular-worker: runs the contact-dynamics engine. Sub-commands are registered by their own
-// files; `demo` runs the built-in scene.
+// files: `run` runs a study without a server, `demo` runs the engine's built-in box scene.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
