@@ -30,20 +30,21 @@ StressState contact_stress(const World& world, const std::vector<ContactRecord>&
   // Grains glued to a wall pass their load to it inside one rigid body, not through contacts:
   // each gets a virtual contact from its centre to the wall line carrying the force it takes
   // from the free grains, so the sum covers the whole height between the wall lines.
+  auto is_glued = [&](ContactorId k) {
+    return c.kind[k] != ShapeKind::Wall && bodies.has_wall[c.body[k]];
+  };
   bool glued = false;
-  for (BodyId b = 0; b < bodies.size() && !glued; ++b)
-    glued = bodies.has_wall[b] && c.size() > 0;
-  std::vector<Vec2> carried;
-  std::vector<double> level;
+  for (ContactorId k = 0; k < c.size() && !glued; ++k)
+    glued = is_glued(k);
+  // Scratch kept between calls: the shear protocol measures every step.
+  thread_local std::vector<Vec2> carried;
+  thread_local std::vector<double> level;
   if (glued) {
     carried.assign(c.size(), Vec2::Zero());
     level.assign(bodies.size(), 0.0);
     for (ContactorId k = 0; k < c.size(); ++k)
       if (c.kind[k] == ShapeKind::Wall) level[c.body[k]] = c.centre[k].y();
   }
-  auto is_glued = [&](ContactorId k) {
-    return c.kind[k] != ShapeKind::Wall && bodies.has_wall[c.body[k]];
-  };
   for (const ContactRecord& r : contacts) {
     const Vec2 f = r.fn * r.normal + r.ft * perp(r.normal);
     const Vec2 l = c.kind[r.b] == ShapeKind::Wall ? Vec2(r.point - c.centre[r.a]) : r.branch;

@@ -201,8 +201,9 @@ void World::set_force(BodyId body, Axis axis, double force) {
 
 void World::set_velocity(BodyId body, const Vec2& v, double angular) {
   if (body >= bodies_.size()) refuse("set_velocity: body id", body, "does not exist");
-  if (!std::isfinite(v.x()) || !std::isfinite(v.y()) || !std::isfinite(angular))
-    refuse("set_velocity: velocity", v.x() + v.y() + angular, "must be finite");
+  if (!std::isfinite(v.x())) refuse("set_velocity: velocity x", v.x(), "must be finite");
+  if (!std::isfinite(v.y())) refuse("set_velocity: velocity y", v.y(), "must be finite");
+  if (!std::isfinite(angular)) refuse("set_velocity: angular velocity", angular, "must be finite");
   auto& m = bodies_.mode[body];
   for (int a = 0; a < 2; ++a)
     bodies_.velocity[body][a] = m[a] == DofMode::Imposed ? bodies_.imposed[body][a] : v[a];

@@ -184,11 +184,6 @@ TEST(LocalCoulomb, NonInvertibleSpdBlockWithOnlyAStickingSolution) {
   double rn = 0.0, rt = 0.0;
   solve_coulomb(w, mu, wfn, wft, rn, rt);
   const std::string why = violation(b, mu, wfn, wft, rn, rt, 1e-6);
-  if (!why.empty()) {
-    GTEST_SKIP() << "known engine bug: solve_coulomb returns a non-solution for a "
-                    "positive-definite block below the invertibility threshold: "
-                 << why;
-  }
   EXPECT_EQ(why, "");
 }
 

@@ -320,10 +320,6 @@ TEST(NeighbourList, LargerAlertDistanceAfterSetSettingsIsHonoured) {
   ref.add_grain(Vec2(1.2, 5.0), 0.0, 1.0, 1.0);
   ref.step();
   ASSERT_EQ(ref.contact_count(), 1u);
-  if (w.contact_count() != ref.contact_count())
-    GTEST_SKIP() << "known engine bug: set_settings with a larger alert_distance reuses the "
-                    "neighbour list built with the old margin; contacts found: "
-                 << w.contact_count() << ", a fresh rebuild finds " << ref.contact_count();
   EXPECT_EQ(w.contact_count(), ref.contact_count());
 }
 

@@ -225,30 +225,24 @@ TEST(WorldApi, WallsCannotRotate) {
   EXPECT_TRUE(contains(absorbed, "attached")) << absorbed;
 }
 
-// ENGINE BUG (reported): attach() does not check that a wall ends up on a body that cannot
-// rotate. Gluing a wall onto a free grain, attach(wall, grain), gives a body that carries a
-// wall (has_wall = 1) and whose rotation is still Free, which set_dof forbids ("walls cannot
-// rotate"): the wall contactor then swings about the composite's centre while detection still
-// treats it as the horizontal line y = centre.y (narrow_phase WallLine), and build_rows gives
-// wall contacts arms from the body's centre as if it did not rotate. attach should refuse it
-// (or impose the target's rotation).
+// Gluing a wall onto a free grain, attach(wall, grain), would give a body that carries a wall
+// and can rotate, which set_dof forbids ("walls cannot rotate"): the wall contactor would swing
+// about the composite's centre while detection still treats it as the horizontal line y = centre.y
+// (narrow_phase WallLine). attach refuses it.
 TEST(WorldApi, AttachingAWallOntoAFreeGrainMustNotLeaveItRotating) {
   World w{Settings{}};
   const BodyId wall = w.add_wall(5.0, -1, 1.0);
   const BodyId grain = w.add_grain(Vec2(0.0, 1.0), 0.0, 1.0, 1.0);
-  bool refused = false;
+  // Refused, naming the body, and nothing changes.
   try {
     w.attach(wall, grain);
-  } catch (const std::invalid_argument&) {
-    refused = true;
+    ADD_FAILURE() << "attaching a wall onto a grain was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("carries a wall"), std::string::npos) << e.what();
   }
-  if (refused) SUCCEED();
-  const bool rotating =
-      !refused && w.bodies().has_wall[grain] && w.bodies().mode[grain][kRot] == DofMode::Free;
-  if (rotating)
-    GTEST_SKIP() << "known engine bug: attach(wall, free grain) leaves a wall-carrying body "
-                    "free to rotate";
-  EXPECT_TRUE(refused || w.bodies().mode[grain][kRot] == DofMode::Imposed);
+  EXPECT_EQ(w.bodies().absorbed[wall], 0);
+  EXPECT_EQ(w.bodies().has_wall[grain], 0);
+  EXPECT_EQ(w.bodies().mode[grain][kRot], DofMode::Free);
 }
 
 TEST(WorldApi, DofAndForceRefuseBadValuesByName) {
