@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(granular VERSION 0.1.0 LANGUAGES CXX)
+project(granular VERSION 0.1.0 LANGUAGES C CXX)
 
 # Release by default: the engine is useless at -O0 and the tests run physics scenes.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -30,9 +30,14 @@ find_package(CLI11 QUIET)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(OpenSSL REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(gRPC CONFIG REQUIRED)
 
 add_subdirectory(proto)
 add_subdirectory(solver)
+add_subdirectory(db)
+add_subdirectory(archive)
 add_subdirectory(worker)
 
 if(GRANULAR_BUILD_TESTS)

@@ -5,6 +5,7 @@ add_library(solver
   connectivity.cpp
   contact_set.cpp
   deposition.cpp
+  frame.cpp
   narrow_phase.cpp
   neighbour_list.cpp
   nlgs.cpp

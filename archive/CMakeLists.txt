@@ -1,0 +1,1 @@
+# Run archives: the one place that knows the HDF5 layout.
