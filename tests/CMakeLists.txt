@@ -1,4 +1,6 @@
 include(GoogleTest)
+# The pictures' tests parse the SVG output as XML.
+find_package(tinyxml2 REQUIRED)
 
 # One executable per test file. Files under unit/ carry the ctest label "unit", files under
 # physics/ the label "physics" (exact or analytic references of the engine).
@@ -7,7 +9,7 @@ function(granular_add_tests dir label)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE solver GTest::gtest GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE solver GTest::gtest GTest::gtest_main tinyxml2::tinyxml2)
     foreach(lib granular_proto granular_db granular_archive granular_analysis_json)
       if(TARGET ${lib})
         target_link_libraries(${name} PRIVATE ${lib})
