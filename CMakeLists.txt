@@ -19,6 +19,8 @@ option(GRANULAR_NATIVE "Compile for this host's CPU (-march=native); results the
 # on every x86-64 host that builds the same source (a run may resume on another worker).
 set(GRANULAR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 add_compile_options(-ffp-contract=off)
+# The version workers and archives report (software_version).
+add_compile_definitions(GRANULAR_VERSION="${PROJECT_VERSION}")
 if(GRANULAR_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -39,6 +41,8 @@ add_subdirectory(solver)
 add_subdirectory(db)
 add_subdirectory(archive)
 add_subdirectory(worker)
+add_subdirectory(server)
+add_subdirectory(client)
 
 if(GRANULAR_BUILD_TESTS)
   enable_testing()

@@ -14,3 +14,9 @@ foreach(name broad_phase_bench)
     target_compile_options(${name} PRIVATE ${GRANULAR_WARNINGS})
   endif()
 endforeach()
+
+# The microstructure analysis on dense packings (docs/analysis.md, "Cost").
+add_executable(analysis_bench analysis_bench.cpp)
+target_link_libraries(analysis_bench PRIVATE bench_support benchmark::benchmark
+                                             benchmark::benchmark_main)
+target_compile_options(analysis_bench PRIVATE ${GRANULAR_WARNINGS})

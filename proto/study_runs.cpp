@@ -2,6 +2,7 @@
 
 #include <array>
 #include <charconv>
+#include <cstdio>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -168,6 +169,13 @@ std::string canonical_run_text(const RunParams& run) {
 
 std::string canonical_run_hash(const RunParams& run) {
   return sha256_hex(canonical_run_text(run));
+}
+
+std::string run_name(const RunParams& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s-S%.3f-seed%llu", to_string(p.shape_case), p.size_span,
+                static_cast<unsigned long long>(p.seed));
+  return buf;
 }
 
 }  // namespace granular

@@ -55,4 +55,8 @@ std::string canonical_run_text(const RunParams& run);
 // SHA-256 of canonical_run_text(run), 64 lowercase hex digits.
 std::string canonical_run_hash(const RunParams& run);
 
+// "A-S0.500-seed1": case, size span (3 decimals) and seed; the name of a run in tables and of
+// its files. Not unique in general (two size spans closer than 5e-4), the run id is.
+std::string run_name(const RunParams& run);
+
 }  // namespace granular

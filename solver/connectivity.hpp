@@ -1,10 +1,10 @@
-// Force-bearing contacts, floating grains and the coordination number.
-//
-// A contact is active when it carries a normal force (fn > 0). Grains are the non-wall
-// contactors. A grain is floating when it has fewer than two active contacts (with grains or
-// walls, a two-point contact of one pair counting once). Z = 2 Nc / Np*, with Np* the grains
-// that are not floating and Nc the active grain-grain pairs between two of them; c0 is the
-// floating fraction of all grains.
+// Force-bearing contacts, floating grains and the coordination number of a World, with the
+// definitions of the analysis library (solver/contact_network.hpp, docs/analysis.md): a contact
+// pair (the points of a two-point contact counting once) is active when its normal force is
+// > 0; a grain is floating with fewer than two active contacts, walls and the glue bond of a
+// grain glued to a wall (its load passed to the wall) included; Z = 2 Nc / Np*, with Np* the
+// grains that are not floating and Nc the active grain-grain pairs between two of them; c0 is
+// the floating fraction of all grains.
 #pragma once
 
 #include <vector>
@@ -21,6 +21,8 @@ struct Connectivity {
   double floating_fraction() const { return grains > 0 ? double(floating) / grains : 0.0; }
 };
 
+// The world must have exactly one bottom and one top wall, as the study's samples do
+// (capture_frame); throws std::invalid_argument otherwise.
 Connectivity connectivity(const World& world, const std::vector<ContactRecord>& contacts);
 
 }  // namespace granular

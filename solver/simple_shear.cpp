@@ -211,7 +211,8 @@ SeriesRow SimpleShear::measure() const {
   return row;
 }
 
-CompressionReport SimpleShear::compress(std::int64_t max_steps) {
+CompressionReport SimpleShear::compress(std::int64_t max_steps,
+                                        const CompressionObserver& observer) {
   if (phase_ != ShearPhase::Built)
     throw std::logic_error("compress: the sample is already compressed");
   const double dt = params_.time_step, P = params_.pressure;
@@ -236,6 +237,11 @@ CompressionReport SimpleShear::compress(std::int64_t max_steps) {
     world_.set_period_rate(period_rate);
     world_.set_force(top_, kY, -P * L);
     if (s % sample_every != 0) continue;
+    if (observer.on_progress) observer.on_progress(s, grain_area_ / (L * h), st.p);
+    if (observer.should_stop && observer.should_stop()) {
+      rep.stopped = true;
+      return rep;
+    }
     nu.push_back(grain_area_ / (L * h));
     pr.push_back(st.p);
     sx.push_back(st.xx);

@@ -66,6 +66,14 @@ struct CompressionReport {
   double sxx_over_syy = 0.0;  // ratio of the window means
   double period = 0.0;
   double height = 0.0;
+  bool stopped = false;  // asked to stop before the end: the sample is unusable
+};
+
+// What a caller sees while the sample is compressed (called every few steps).
+struct CompressionObserver {
+  std::function<void(std::int64_t step, double solid_fraction, double p)> on_progress;
+  // Return true to give up; compress() then returns with `stopped` set.
+  std::function<bool()> should_stop;
 };
 
 enum class ShearPhase : unsigned char { Built, Compressed, Shearing, Done };
@@ -85,8 +93,9 @@ class SimpleShear {
   // Draws, deposits and boxes the sample. Throws std::invalid_argument naming a bad value.
   explicit SimpleShear(const RunParams& params);
 
-  // Phase 2. `max_steps` bounds it (0: a budget from the sample size).
-  CompressionReport compress(std::int64_t max_steps = 0);
+  // Phase 2. `max_steps` bounds it (0: a budget from the sample size). Compression is not
+  // checkpointed: a run stopped here starts again from a new sample.
+  CompressionReport compress(std::int64_t max_steps = 0, const CompressionObserver& observer = {});
 
   // Phase 3, from where it stands (after compress, or resumed from a checkpoint) to the target
   // strain. Returns true when the target strain was reached, false when stopped early.

@@ -1,5 +1,6 @@
 // granular-worker: runs the contact-dynamics engine. Sub-commands are registered by their own
-// files: `run` runs a study without a server, `demo` runs the engine's built-in box scene.
+// files: `run` runs a study without a server, `serve` runs the runs a granular-server hands
+// out, `demo` runs the engine's built-in box scene.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -10,6 +11,7 @@
 
 #include "worker/demo_command.hpp"
 #include "worker/run_command.hpp"
+#include "worker/serve_command.hpp"
 
 int main(int argc, char** argv) {
   // Logs go to stderr so stdout stays machine-readable; SPDLOG_LEVEL=debug for more.
@@ -19,6 +21,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   granular::register_demo_command(app);
   granular::register_run_command(app);
+  granular::register_serve_command(app);
   try {
     CLI11_PARSE(app, argc, argv);
   } catch (const std::exception& e) {

@@ -39,13 +39,6 @@ struct RunArgs {
   std::int64_t compress_steps = 0;
 };
 
-std::string run_name(const RunParams& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%s-S%.3f-seed%llu", to_string(p.shape_case), p.size_span,
-                static_cast<unsigned long long>(p.seed));
-  return buf;
-}
-
 // Writes through a temporary file and a rename, so a kill never leaves half a file.
 template <class F>
 void write_atomically(const fs::path& path, F&& write) {

@@ -1,0 +1,146 @@
+// The server's store: studies, the run queue (claims, leases, heartbeats), time series,
+// results, artifacts and workers, in one SQLite file (schema and semantics: docs/store.md).
+//
+// Thread safety: every method locks the Store's mutex, so one Store may be shared by threads.
+// Several Stores (one connection each), in threads or processes, may also open the same file:
+// every write is one BEGIN IMMEDIATE transaction, so SQLite's file lock serialises them and a
+// run is claimed by exactly one of them.
+//
+// Errors: std::invalid_argument for a bad argument (naming it), db::NotFound for an unknown
+// id, db::LeaseLost when a worker writes to a run it no longer holds, db::Conflict for a
+// request that contradicts the stored state, db::Error for SQLite failures (db/errors.hpp).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "db/database.hpp"
+#include "db/types.hpp"
+
+namespace granular::db {
+
+struct StoreOptions {
+  int busy_timeout_ms = 5000;
+};
+
+class Store {
+ public:
+  // Opens (creating when missing) and migrates the file. Throws SchemaMismatch for a file of a
+  // newer build or another application, db::Error when it cannot be opened.
+  explicit Store(const std::filesystem::path& path, const StoreOptions& options = {});
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // ---- studies ---------------------------------------------------------------------------
+
+  // One transaction. A known non-empty request_id returns that study (existed = true) and
+  // creates nothing; the same request_id with another study_json is a Conflict. A run whose
+  // params_hash matches a SUCCEEDED run is created SUCCEEDED with its result copied; one that
+  // matches a run in flight (QUEUED or RUNNING) waits for it (docs/store.md).
+  SubmitOutcome submit_study(const NewStudy& study, std::int64_t now_ms);
+
+  std::optional<StudyRecord> get_study(const std::string& study_id);
+  // Newest first (created_at, then id, descending). Filter keys: state, name.
+  Page<StudySummary> list_studies(const ListQuery& query);
+
+  // Sets the cancel flag (again is fine); QUEUED runs become CANCELLED now, RUNNING ones when
+  // their worker next heartbeats or reports run_cancelled. Returns the runs cancelled now.
+  int cancel_study(const std::string& study_id, std::int64_t now_ms);
+
+  // ---- runs ------------------------------------------------------------------------------
+
+  std::optional<RunRecord> get_run(const std::string& run_id);
+  // In ordinal order. Filter keys: state, name. NotFound for an unknown study.
+  Page<RunRecord> list_runs(const std::string& study_id, const ListQuery& query);
+  // The first run of that name in ordinal order.
+  std::optional<RunRecord> find_run_by_name(const std::string& study_id, const std::string& name);
+  // Runs per state over every study.
+  RunCounts count_runs_by_state();
+
+  // ---- workers and the queue ---------------------------------------------------------------
+
+  // Creates or updates the worker (host, slots, last_seen).
+  void register_worker(const std::string& worker_id, const std::string& host, int slots,
+                       std::int64_t now_ms);
+  std::vector<WorkerRecord> list_workers();
+
+  // Expires leases (as expire_leases), then takes the oldest claimable QUEUED run of a study
+  // that is not cancelled: RUNNING, attempts + 1, leased to the worker until now + lease_ms.
+  // nullopt when none is left.
+  std::optional<Lease> claim_run(const std::string& worker_id, std::int64_t lease_ms,
+                                 std::int64_t now_ms);
+
+  // Every RUNNING run whose lease ended (lease_expires_at <= now) goes back to QUEUED when it
+  // has attempts left, else FAILED with last_error "lease expired after N attempts: <previous
+  // error or 'worker lost'>"; in a cancelled study it becomes CANCELLED. Returns how many.
+  int expire_leases(std::int64_t now_ms);
+
+  // Extends the lease to now + lease_ms and records progress, when the worker still holds it.
+  // lease_ok = false when it does not (another owner, expired, no longer RUNNING). When the
+  // study is cancelled the run becomes CANCELLED here and the reply says cancel (lease_ok
+  // false). NotFound for an unknown run.
+  HeartbeatReply heartbeat(const std::string& run_id, const std::string& worker_id,
+                           std::int64_t lease_ms, double progress_strain, std::int64_t now_ms);
+
+  // Writes the rows in one transaction, replacing rows of the same step (a retried upload or a
+  // resumed run never duplicates one). Throws LeaseLost unless the worker holds the lease.
+  void append_metrics(const std::string& run_id, const std::string& worker_id,
+                      std::span<const MetricRow> rows, std::int64_t now_ms);
+
+  // RUNNING -> SUCCEEDED with its results row; the runs waiting on it succeed with a copy.
+  // Throws LeaseLost unless the worker holds the lease.
+  void complete_run(const std::string& run_id, const std::string& worker_id,
+                    const RunResult& result, std::int64_t now_ms);
+
+  // Records the error; back to QUEUED when attempts are left, else FAILED (CANCELLED in a
+  // cancelled study). Returns the new state. Throws LeaseLost unless the worker holds it.
+  RunState fail_run(const std::string& run_id, const std::string& worker_id,
+                    const std::string& error, std::int64_t now_ms);
+
+  // The worker stopped the run because its study is cancelled. Returns false when the run was
+  // CANCELLED already (by heartbeat). LeaseLost when the worker does not hold it, Conflict when
+  // the study is not cancelled.
+  bool run_cancelled(const std::string& run_id, const std::string& worker_id,
+                     std::int64_t now_ms);
+
+  // ---- artifacts, series, results ----------------------------------------------------------
+
+  // Records (replacing the same kind) a file of the run. NotFound for an unknown run.
+  void put_artifact(const std::string& run_id, const std::string& kind, const std::string& path,
+                    std::int64_t size, const std::string& sha256, std::int64_t now_ms);
+  std::optional<Artifact> get_artifact(const std::string& run_id, const std::string& kind);
+  std::vector<Artifact> list_artifacts(const std::string& run_id);
+
+  // Rows with step >= from_step, by step, at most `limit` (> 0). A run that reused another's
+  // result reads that run's series. NotFound for an unknown run.
+  std::vector<MetricRow> series(const std::string& run_id, std::int64_t from_step = 0,
+                                int limit = 100000);
+  // nullopt until the run succeeded. NotFound for an unknown run.
+  std::optional<RunResult> result(const std::string& run_id);
+  // Every run of the study in ordinal order, with its result when it has one.
+  std::vector<StudyResultRow> results_of_study(const std::string& study_id);
+
+  const std::filesystem::path& path() const { return db_.path(); }
+
+ private:
+  std::string new_id(const char* prefix);
+  int expire_leases_locked(std::int64_t now_ms);
+  void complete_waiters_locked(const std::string& run_id, std::int64_t now_ms);
+  void copy_result_locked(const std::string& from_run, const std::string& to_run,
+                          std::int64_t now_ms);
+  bool run_exists_locked(const std::string& run_id);
+
+  std::mutex mutex_;
+  Database db_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace granular::db

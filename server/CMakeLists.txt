@@ -1,0 +1,20 @@
+# The study server `granular-server`: StudyService and WorkerService over the store (db/), the
+# artifact files, the archives (archive/) and the analysis library (solver/).
+add_library(granular_server_lib STATIC
+  artifact_store.cpp
+  frame_queries.cpp
+  progress_board.cpp
+  proto_mapping.cpp
+  rpc_status.cpp
+  study_service.cpp
+  worker_service.cpp
+)
+target_include_directories(granular_server_lib PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(granular_server_lib PUBLIC
+  granular_service_proto granular_db granular_archive granular_analysis_json solver
+  gRPC::grpc++ nlohmann_json::nlohmann_json spdlog::spdlog)
+target_compile_options(granular_server_lib PRIVATE ${GRANULAR_WARNINGS})
+
+add_executable(granular-server main.cpp)
+target_link_libraries(granular-server PRIVATE granular_server_lib gRPC::grpc++_reflection CLI11::CLI11)
+target_compile_options(granular-server PRIVATE ${GRANULAR_WARNINGS})

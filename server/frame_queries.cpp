@@ -1,0 +1,121 @@
+#include "server/frame_queries.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "archive/archive.hpp"
+#include "db/errors.hpp"
+#include "proto/study_error.hpp"
+#include "solver/analysis_json.hpp"
+#include "solver/frame_analysis.hpp"
+#include "solver/frame_picture.hpp"
+
+namespace granular::server {
+
+namespace {
+
+struct Selected {
+  Frame frame;
+  std::size_t index = 0, count = 0;
+};
+
+// Errors name the request field (StudyError carries a field path; the server maps it).
+Selected select(const std::filesystem::path& path, const v1::FrameSelector& sel,
+                bool has_selector) {
+  const archive::Reader reader = archive::Reader::open(path);
+  Selected out;
+  out.count = reader.frame_count();
+  if (out.count == 0) throw db::NotFound("the archive " + path.string() + " holds no frame yet");
+  if (!has_selector || sel.which_case() == v1::FrameSelector::WHICH_NOT_SET || sel.has_last()) {
+    out.index = out.count - 1;
+  } else if (sel.which_case() == v1::FrameSelector::kStrain) {
+    if (!std::isfinite(sel.strain()))
+      throw StudyError("frame.strain", "frame.strain must be a finite number");
+    out.index = reader.frame_at_strain(sel.strain());
+  } else {
+    if (sel.index() < 0 || std::size_t(sel.index()) >= out.count)
+      throw StudyError("frame.index", "frame.index " + std::to_string(sel.index()) +
+                                          " is outside the archive's " +
+                                          std::to_string(out.count) + " frames");
+    out.index = std::size_t(sel.index());
+  }
+  out.frame = reader.frame(out.index);
+  return out;
+}
+
+}  // namespace
+
+std::filesystem::path archive_of(db::Store& store, const ArtifactStore&,
+                                 const db::RunRecord& run) {
+  std::string id = run.id;
+  // A reused result points at the run that computed it (one hop: that run computed its own).
+  if (run.state == db::RunState::Succeeded && run.reused_from) id = *run.reused_from;
+  const auto artifact = store.get_artifact(id, "archive");
+  if (!artifact || !std::filesystem::exists(artifact->path))
+    throw db::NotFound("run " + run.id + " has no archive yet (state " +
+                       db::to_string(run.state) + ")");
+  return artifact->path;
+}
+
+v1::QueryFrameResponse query_frame(const std::filesystem::path& archive,
+                                   const v1::QueryFrameRequest& req) {
+  AnalysisOptions options;
+  if (req.bins() != 0) {
+    if (req.bins() < 3 || req.bins() > 3600)
+      throw StudyError("bins", "bins " + std::to_string(req.bins()) + " is outside [3, 3600]");
+    options.bins = req.bins();
+  }
+  if (req.class_width() != 0.0) {
+    if (!(req.class_width() > 0.0) || !std::isfinite(req.class_width()))
+      throw StudyError("class_width", "class_width must be a positive number");
+    options.class_width = req.class_width();
+  }
+  AnalysisSection sections = AnalysisSection::All;
+  if (!req.what().empty()) {
+    try {
+      sections = analysis_section_from_string(req.what());
+    } catch (const std::invalid_argument& e) {
+      throw StudyError("what", e.what());
+    }
+  }
+  const Selected s = select(archive, req.frame(), req.has_frame());
+  const FrameAnalysis analysis = analyze_frame(s.frame, options);
+  v1::QueryFrameResponse out;
+  out.set_frame_index(int(s.index));
+  out.set_frame_count(int(s.count));
+  out.set_strain(s.frame.strain);
+  out.set_step(s.frame.step);
+  nlohmann::json json = to_json(analysis, sections);
+  json["options"] = to_json(options);
+  out.set_analysis_json(json.dump());
+  return out;
+}
+
+v1::GetPictureResponse picture(const std::filesystem::path& archive,
+                               const v1::GetPictureRequest& req) {
+  FramePictureOptions options;
+  const std::string& c = req.colouring();
+  if (c.empty() || c == "activity")
+    options.colouring = GrainColouring::Activity;
+  else if (c == "lambda")
+    options.colouring = GrainColouring::Lambda;
+  else if (c == "none")
+    options.colouring = GrainColouring::None;
+  else
+    throw StudyError("colouring", "colouring \"" + c + "\" is not activity, lambda or none");
+  options.force_network = !req.hide_forces();
+  if (req.width_px() != 0.0) {
+    if (!(req.width_px() >= 50.0 && req.width_px() <= 20000.0))
+      throw StudyError("width_px", "width_px must be in [50, 20000]");
+    options.width_px = req.width_px();
+  }
+  const Selected s = select(archive, req.frame(), req.has_frame());
+  v1::GetPictureResponse out;
+  options.title = "strain " + std::to_string(s.frame.strain);
+  out.set_svg(frame_svg(s.frame, options));
+  out.set_frame_index(int(s.index));
+  out.set_strain(s.frame.strain);
+  return out;
+}
+
+}  // namespace granular::server

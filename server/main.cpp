@@ -1,0 +1,171 @@
+// granular-server: the study service (DESIGN.md section 5). Keeps studies, the run queue and
+// results in DATA/granular.db (SQLite) and the runs' files in DATA/artifacts; clients use
+// StudyService, workers WorkerService, both on one address (loopback unless told otherwise).
+// gRPC health checking and server reflection are on, so grpc_health_probe and grpcurl work.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/cfg/env.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "db/store.hpp"
+#include "server/artifact_store.hpp"
+#include "server/clock.hpp"
+#include "server/progress_board.hpp"
+#include "server/study_service.hpp"
+#include "server/worker_service.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace granular;
+using namespace std::chrono_literals;
+
+std::atomic<bool> g_stop{false};
+
+void on_signal(int) {
+  g_stop = true;
+}
+
+struct Args {
+  std::string listen = "127.0.0.1:50051";
+  std::string data;
+  std::string port_file;
+  double lease_seconds = 30.0;
+  double heartbeat_seconds = 5.0;
+  int max_attempts = 3;
+};
+
+// Runs that were RUNNING when the server went down get a fresh lease, so their workers can
+// reconnect and carry on instead of losing the run to an expiry that happened while nobody
+// could heartbeat.
+int renew_running_leases(db::Store& store, std::int64_t lease_ms) {
+  int renewed = 0;
+  db::ListQuery studies;
+  studies.page_size = 1000;
+  studies.filter = "state=RUNNING";
+  for (;;) {
+    const auto page = store.list_studies(studies);
+    for (const db::StudySummary& s : page.items) {
+      db::ListQuery runs;
+      runs.page_size = 1000;
+      runs.filter = "state=RUNNING";
+      for (;;) {
+        const auto rp = store.list_runs(s.id, runs);
+        for (const db::RunRecord& r : rp.items)
+          if (r.lease_owner &&
+              store.heartbeat(r.id, *r.lease_owner, lease_ms, r.progress_strain, server::now_ms())
+                  .lease_ok)
+            ++renewed;
+        if (rp.next_page_token.empty()) break;
+        runs.page_token = rp.next_page_token;
+      }
+    }
+    if (page.next_page_token.empty()) break;
+    studies.page_token = page.next_page_token;
+  }
+  return renewed;
+}
+
+int serve(const Args& a) {
+  const fs::path data(a.data);
+  fs::create_directories(data);
+  db::Store store(data / "granular.db");
+  server::ArtifactStore artifacts(data / "artifacts");
+  server::ProgressBoard board;
+  server::LeaseSettings lease;
+  lease.lease = std::chrono::milliseconds(std::llround(a.lease_seconds * 1000));
+  lease.heartbeat = std::chrono::milliseconds(std::llround(a.heartbeat_seconds * 1000));
+  server::ServiceLimits limits;
+  limits.max_attempts = a.max_attempts;
+  if (int n = renew_running_leases(store, lease.lease.count()); n > 0)
+    spdlog::info("renewed the leases of {} run(s) in flight before the restart", n);
+
+  server::StudyServiceImpl studies(store, artifacts, board, limits);
+  server::WorkerServiceImpl workers(store, artifacts, board, lease);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(a.listen, grpc::InsecureServerCredentials(), &port);
+  // Requests beyond this are refused by gRPC (RESOURCE_EXHAUSTED); a study's own limit is
+  // smaller and named (study_json). Artifact chunks are 1 MiB.
+  builder.SetMaxReceiveMessageSize(4 << 20);
+  builder.RegisterService(&studies);
+  builder.RegisterService(&workers);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    spdlog::error("cannot listen on {}", a.listen);
+    return 1;
+  }
+  const std::string host = a.listen.substr(0, a.listen.rfind(':'));
+  spdlog::info("granular-server {} listening on {}:{}, data in {}", GRANULAR_VERSION, host, port,
+               data.string());
+  if (!a.port_file.empty()) {
+    const fs::path tmp = a.port_file + ".tmp";
+    std::ofstream(tmp) << port << "\n";
+    fs::rename(tmp, a.port_file);
+  }
+
+  // Leases of dead workers expire here, even when no worker is claiming.
+  std::thread sweeper([&] {
+    while (!g_stop) {
+      std::this_thread::sleep_for(250ms);
+      try {
+        if (int n = store.expire_leases(server::now_ms()); n > 0) {
+          spdlog::warn("{} lease(s) expired: their runs are requeued or failed", n);
+          board.touch();
+        }
+      } catch (const std::exception& e) {
+        spdlog::error("lease sweep failed: {}", e.what());
+      }
+    }
+  });
+  while (!g_stop)
+    std::this_thread::sleep_for(100ms);
+  spdlog::info("shutting down");
+  server->Shutdown(std::chrono::system_clock::now() + 2s);
+  sweeper.join();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("granular-server"));
+  spdlog::cfg::load_env_levels();
+  CLI::App app{"granular-server: the study service"};
+  Args a;
+  app.add_option("--listen", a.listen, "Address to listen on (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--data", a.data, "Folder of the SQLite store and the run archives")->required();
+  app.add_option("--port-file", a.port_file, "Write the port listened on to this file");
+  app.add_option("--lease-seconds", a.lease_seconds,
+                 "A run whose worker is silent this long is requeued")
+      ->check(CLI::Range(0.5, 86400.0))
+      ->capture_default_str();
+  app.add_option("--heartbeat-seconds", a.heartbeat_seconds, "How often workers report")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  app.add_option("--max-attempts", a.max_attempts, "Attempts of a run before it is failed")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return serve(a);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,400 @@
+#include "worker/leased_run.hpp"
+
+#include <google/protobuf/util/json_util.h>
+#include <spdlog/spdlog.h>
+
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "archive/archive.hpp"
+#include "proto/study_runs.hpp"
+#include "solver/frame.hpp"
+#include "solver/simple_shear.hpp"
+#include "worker/run_report.hpp"
+
+namespace granular {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// The run of the study that the server means: the one with the assignment's parameter hash
+// (the study is expanded here exactly as the server expanded it).
+RunParams params_of(const v1::RunAssignment& a) {
+  for (const RunParams& p : expand_runs(a.study()))
+    if (canonical_run_hash(p) == a.params_hash()) return p;
+  throw std::invalid_argument("run " + a.run_id() + ": no run of its study has params hash " +
+                              a.params_hash());
+}
+
+// Sends what the simulation produces, off the simulation thread.
+class Reporter {
+ public:
+  Reporter(ServerLink& link, std::string run_id, const LeasedRunOptions& options,
+           const std::atomic<bool>& stop)
+      : link_(link), run_id_(std::move(run_id)), options_(options), stop_(stop) {
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~Reporter() { abandon(); }
+
+  void set_progress(const v1::RunProgress& progress) {
+    std::lock_guard lock(mutex_);
+    progress_ = progress;
+  }
+  void add_row(const SeriesRow& row) {
+    std::lock_guard lock(mutex_);
+    rows_.push_back(to_metric_row(row));
+  }
+  // Staged copies to send in this order; a set still waiting is replaced (only the newest
+  // consistent pair matters) and its files removed.
+  void queue_uploads(std::vector<std::pair<std::string, fs::path>> files) {
+    std::lock_guard lock(mutex_);
+    for (const auto& [kind, path] : uploads_)
+      fs::remove(path);
+    uploads_ = std::move(files);
+    wake_.notify_one();
+  }
+  // Sends everything pending, then ends the thread.
+  void drain() {
+    {
+      std::lock_guard lock(mutex_);
+      draining_ = true;
+      wake_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+  }
+  // Ends the thread without sending what is left (the run is no longer ours to report).
+  void abandon() {
+    {
+      std::lock_guard lock(mutex_);
+      quit_ = true;
+      wake_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+    for (const auto& [kind, path] : uploads_)
+      fs::remove(path);
+    uploads_.clear();
+  }
+  bool cancelled() const { return cancelled_; }
+  bool lease_lost() const { return lease_lost_; }
+
+ private:
+  void take(const v1::HeartbeatResponse& reply) {
+    if (!reply.lease_ok()) lease_lost_ = true;
+    if (reply.cancel()) cancelled_ = true;
+  }
+
+  void loop() {
+    auto last_beat = Clock::now();
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      wake_.wait_for(lock, options_.metrics_every, [&] {
+        return quit_ || draining_ || !uploads_.empty();
+      });
+      if (quit_) return;
+      std::vector<v1::MetricRow> rows(std::make_move_iterator(rows_.begin()),
+                                      std::make_move_iterator(rows_.end()));
+      rows_.clear();
+      auto uploads = std::move(uploads_);
+      uploads_.clear();
+      const v1::RunProgress progress = progress_;
+      const bool draining = draining_;
+      lock.unlock();
+      try {
+        if (!rows.empty()) {
+          take(link_.report_metrics(run_id_, rows, progress));
+          rows.clear();
+          last_beat = Clock::now();
+        } else if (Clock::now() - last_beat >= options_.heartbeat || draining) {
+          take(link_.heartbeat(run_id_, progress));
+          last_beat = Clock::now();
+        }
+        for (auto& [kind, path] : uploads) {
+          link_.upload(run_id_, kind, path);
+          fs::remove(path);
+        }
+        uploads.clear();
+      } catch (const LeaseLost& e) {
+        spdlog::warn("run {}: {}", run_id_, e.what());
+        lease_lost_ = true;
+      } catch (const Stopping&) {
+        lock.lock();
+        return;
+      } catch (const std::exception& e) {
+        spdlog::warn("run {}: report failed, will retry: {}", run_id_, e.what());
+      }
+      lock.lock();
+      // What could not be sent goes back in front of what came meanwhile.
+      rows_.insert(rows_.begin(), std::make_move_iterator(rows.begin()),
+                   std::make_move_iterator(rows.end()));
+      if (uploads_.empty()) uploads_ = std::move(uploads);
+      if (lease_lost_ || stop_) {
+        rows_.clear();
+        if (lease_lost_) return;
+      }
+      if (draining_ && rows_.empty() && uploads_.empty()) return;
+    }
+  }
+
+  ServerLink& link_;
+  const std::string run_id_;
+  const LeasedRunOptions options_;
+  const std::atomic<bool>& stop_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<v1::MetricRow> rows_;
+  std::vector<std::pair<std::string, fs::path>> uploads_;
+  v1::RunProgress progress_;
+  bool draining_ = false, quit_ = false;
+  std::atomic<bool> cancelled_{false}, lease_lost_{false};
+  std::thread thread_;
+};
+
+Frame frame_of(const SimpleShear& run) {
+  std::vector<ContactRecord> records;
+  run.world().contact_records(records);
+  return capture_frame(run.world(), records, run.world().stats().steps, run.strain());
+}
+
+archive::ArchiveHeader header_of(const v1::RunAssignment& a, const RunParams& p) {
+  archive::ArchiveHeader h;
+  h.software_version = GRANULAR_VERSION;
+  google::protobuf::util::JsonPrintOptions json;
+  json.preserve_proto_field_names = true;
+  (void)google::protobuf::util::MessageToJsonString(a.study(), &h.study_json, json);
+  h.run_name = run_name(p);
+  h.params_hash = a.params_hash();
+  h.params_text = canonical_run_text(p);
+  h.particles = p.particles;
+  h.size_span = p.size_span;
+  h.seed = p.seed;
+  h.shape_case = to_string(p.shape_case);
+  return h;
+}
+
+// The simulation side of one leased run.
+class LeasedRun {
+ public:
+  LeasedRun(ServerLink& link, const v1::RunAssignment& a, const LeasedRunOptions& options,
+            const std::atomic<bool>& stop)
+      : link_(link), a_(a), stop_(stop), dir_(options.work_dir / a.run_id()),
+        reporter_(link, a.run_id(), options, stop) {
+    fs::create_directories(dir_);
+    progress_.set_run_id(a.run_id());
+    progress_.set_name(a.name());
+    progress_.set_worker(link.worker_id());
+    progress_.set_state(v1::RUN_STATE_RUNNING);
+  }
+
+  RunOutcome execute() {
+    params_ = params_of(a_);
+    progress_.set_target_strain(params_.target_strain);
+    if (!(a_.has_checkpoint() && resume())) {
+      if (!prepare()) return stopped_outcome();
+    }
+    ShearObserver obs;
+    auto shear_start = Clock::now();
+    const std::int64_t first_step = run_->world().stats().steps;
+    obs.on_row = [&](const SeriesRow& r) {
+      reporter_.add_row(r);
+      archive_->append_series(r);
+      const double seconds = std::chrono::duration<double>(Clock::now() - shear_start).count();
+      const double rate = seconds > 0.0 ? double(r.step - first_step) / seconds : 0.0;
+      progress_.set_phase("shearing");
+      progress_.set_strain(r.strain);
+      progress_.set_q_over_p(r.q_over_p);
+      progress_.set_solid_fraction(r.solid_fraction);
+      progress_.set_steps_per_second(rate);
+      const double left = double(run_->shear_steps_total()) *
+                          (1.0 - run_->strain() / params_.target_strain);
+      progress_.set_seconds_left(rate > 0.0 ? std::max(0.0, left / rate) : 0.0);
+      reporter_.set_progress(progress_);
+    };
+    obs.on_checkpoint = [&] { checkpoint(); };
+    obs.should_stop = [&] { return should_stop(); };
+    if (!run_->shear(obs)) return stopped_outcome();
+
+    archive_->append_frame(frame_of(*run_));
+    const nlohmann::json details = run_summary(params_, a_.params_hash(), *run_);
+    archive_->write_results(run_->steady_state(), run_->compression(), details.dump());
+    archive_->finish();
+    archive_.reset();
+    progress_.set_phase("uploading");
+    progress_.set_seconds_left(0.0);
+    reporter_.set_progress(progress_);
+    reporter_.drain();  // every row reaches the server before the result
+    if (reporter_.lease_lost()) return RunOutcome::LeaseLost;
+    link_.upload(a_.run_id(), "archive", dir_ / "archive.h5");
+    v1::RunResult result = to_run_result(params_, *run_, details);
+    result.set_run_id(a_.run_id());
+    result.set_name(a_.name());
+    link_.complete(a_.run_id(), result);
+    return RunOutcome::Completed;
+  }
+
+  // Ends the reporter without sending and removes the run's files.
+  void discard() {
+    reporter_.abandon();
+    archive_.reset();
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+
+ private:
+  bool should_stop() const {
+    return stop_ || reporter_.cancelled() || reporter_.lease_lost();
+  }
+
+  RunOutcome stopped_outcome() {
+    if (reporter_.lease_lost()) return RunOutcome::LeaseLost;
+    if (reporter_.cancelled()) return RunOutcome::Cancelled;
+    // Asked to stop: hand the run back with what it has, for another worker to resume.
+    if (run_ && run_->phase() != ShearPhase::Built) checkpoint();
+    reporter_.drain();
+    link_.fail(a_.run_id(), "worker " + link_.worker_id() + " stopped; the run resumes from " +
+                                (run_ && run_->phase() != ShearPhase::Built
+                                     ? "its checkpoint at strain " + std::to_string(run_->strain())
+                                     : std::string("the start")));
+    return RunOutcome::Stopped;
+  }
+
+  // Picks up where the previous attempt's last checkpoint left it. False if the server's
+  // checkpoint is missing or unusable (the run then starts afresh).
+  bool resume() {
+    const fs::path chk = dir_ / "checkpoint", arc = dir_ / "archive.h5";
+    try {
+      if (!link_.download(a_.run_id(), "checkpoint", chk)) return false;
+      std::ifstream in(chk, std::ios::binary);
+      run_ = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(in, params_));
+    } catch (const Stopping&) {
+      throw;
+    } catch (const std::exception& e) {
+      spdlog::warn("run {}: cannot resume from the server's checkpoint ({}); starting afresh",
+                   a_.run_id(), e.what());
+      run_.reset();
+      return false;
+    }
+    const std::int64_t step = run_->world().stats().steps;
+    if (link_.download(a_.run_id(), "archive", arc)) {
+      archive_.emplace(archive::Writer::open_append(arc));
+      archive_->truncate_after(step);
+    } else {
+      spdlog::warn("run {}: no archive beside the checkpoint; frames before strain {:.3f} are lost",
+                   a_.run_id(), run_->strain());
+      archive_.emplace(archive::Writer::create(arc, header_of(a_, params_)));
+      for (const SeriesRow& r : run_->series())
+        archive_->append_series(r);
+    }
+    spdlog::info("run {} ({}): resumed at strain {:.3f}, attempt {}", a_.run_id(), a_.name(),
+                 run_->strain(), a_.attempt());
+    return true;
+  }
+
+  // A new sample, compressed; false when stopped meanwhile.
+  bool prepare() {
+    progress_.set_phase("preparing");
+    reporter_.set_progress(progress_);
+    run_ = std::make_unique<SimpleShear>(params_);
+    progress_.set_phase("compressing");
+    reporter_.set_progress(progress_);
+    CompressionObserver obs;
+    obs.on_progress = [&](std::int64_t, double nu, double p) {
+      progress_.set_solid_fraction(nu);
+      progress_.set_q_over_p(0.0);
+      (void)p;
+      reporter_.set_progress(progress_);
+    };
+    obs.should_stop = [&] { return should_stop(); };
+    const CompressionReport rep = run_->compress(0, obs);
+    if (rep.stopped) return false;
+    spdlog::info("run {} ({}): compressed in {} steps, nu {:.4f}, p {:.4f}{}", a_.run_id(),
+                 a_.name(), rep.steps, rep.solid_fraction, rep.p,
+                 rep.reached ? "" : " (criteria not met within the step budget)");
+    archive_.emplace(archive::Writer::create(dir_ / "archive.h5", header_of(a_, params_)));
+    archive_->append_frame(frame_of(*run_));
+    checkpoint();
+    return true;
+  }
+
+  // A frame in the archive, the checkpoint on disk, and copies of both queued for upload.
+  void checkpoint() {
+    const fs::path chk = dir_ / "checkpoint", arc = dir_ / "archive.h5";
+    {
+      std::ofstream out(dir_ / "checkpoint.tmp", std::ios::binary | std::ios::trunc);
+      run_->save_checkpoint(out);
+      out.flush();
+      if (!out) throw std::runtime_error("cannot write " + (dir_ / "checkpoint.tmp").string());
+    }
+    fs::rename(dir_ / "checkpoint.tmp", chk);
+    if (run_->phase() == ShearPhase::Shearing) archive_->append_frame(frame_of(*run_));
+    archive_.reset();  // closed, so the copy is a complete HDF5 file
+    const std::string tag = std::to_string(run_->world().stats().steps);
+    const fs::path up_arc = dir_ / ("upload-" + tag + ".h5"), up_chk = dir_ / ("upload-" + tag);
+    fs::copy_file(arc, up_arc, fs::copy_options::overwrite_existing);
+    fs::copy_file(chk, up_chk, fs::copy_options::overwrite_existing);
+    archive_.emplace(archive::Writer::open_append(arc));
+    reporter_.queue_uploads({{"archive", up_arc}, {"checkpoint", up_chk}});
+  }
+
+  ServerLink& link_;
+  const v1::RunAssignment& a_;
+  const std::atomic<bool>& stop_;
+  const fs::path dir_;
+  Reporter reporter_;
+  RunParams params_;
+  std::unique_ptr<SimpleShear> run_;
+  std::optional<archive::Writer> archive_;
+  v1::RunProgress progress_;
+};
+
+}  // namespace
+
+const char* to_string(RunOutcome outcome) {
+  switch (outcome) {
+    case RunOutcome::Completed: return "completed";
+    case RunOutcome::Failed: return "failed";
+    case RunOutcome::Cancelled: return "cancelled";
+    case RunOutcome::LeaseLost: return "lease lost";
+    case RunOutcome::Stopped: return "stopped";
+  }
+  return "?";
+}
+
+RunOutcome run_leased(ServerLink& link, const v1::RunAssignment& assignment,
+                      const LeasedRunOptions& options, const std::atomic<bool>& stop) {
+  spdlog::info("run {} ({}): leased, attempt {}{}", assignment.run_id(), assignment.name(),
+               assignment.attempt(), assignment.has_checkpoint() ? ", resuming" : "");
+  LeasedRun run(link, assignment, options, stop);
+  RunOutcome outcome;
+  try {
+    outcome = run.execute();
+  } catch (const Stopping&) {
+    outcome = RunOutcome::Stopped;
+  } catch (const LeaseLost& e) {
+    spdlog::warn("run {}: {}", assignment.run_id(), e.what());
+    outcome = RunOutcome::LeaseLost;
+  } catch (const std::exception& e) {
+    spdlog::error("run {} ({}): failed: {}", assignment.run_id(), assignment.name(), e.what());
+    run.discard();
+    try {
+      link.fail(assignment.run_id(), e.what());
+    } catch (const std::exception& report) {
+      spdlog::error("run {}: could not report the failure: {}", assignment.run_id(),
+                    report.what());
+    }
+    return RunOutcome::Failed;
+  }
+  run.discard();
+  spdlog::info("run {} ({}): {}", assignment.run_id(), assignment.name(), to_string(outcome));
+  return outcome;
+}
+
+}  // namespace granular

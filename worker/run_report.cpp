@@ -1,0 +1,97 @@
+#include "worker/run_report.hpp"
+
+namespace granular {
+
+namespace {
+
+nlohmann::json mean_std_json(const MeanStd& m) {
+  return {{"mean", m.mean}, {"std", m.std}};
+}
+
+void set(v1::MeanStd* out, const MeanStd& m) {
+  out->set_mean(m.mean);
+  out->set_std(m.std);
+}
+
+}  // namespace
+
+nlohmann::json run_summary(const RunParams& p, const std::string& hash, const SimpleShear& run) {
+  const SteadyState s = run.steady_state();
+  const CompressionReport& c = run.compression();
+  return {{"case", to_string(p.shape_case)},
+          {"size_span", p.size_span},
+          {"seed", p.seed},
+          {"params_hash", hash},
+          {"compression",
+           {{"reached", c.reached},
+            {"steps", c.steps},
+            {"solid_fraction", c.solid_fraction},
+            {"p", c.p},
+            {"sxx_over_syy", c.sxx_over_syy},
+            {"period", c.period},
+            {"height", c.height}}},
+          {"shear",
+           {{"initial_height", run.initial_height()},
+            {"shear_rate", run.shear_rate()},
+            {"wall_velocity", run.wall_velocity()},
+            {"steps", run.shear_steps_total()},
+            {"steps_not_converged", run.world().stats().steps_not_converged}}},
+          {"steady_state",
+           {{"from_strain", s.from_strain},
+            {"rows", s.rows},
+            {"solid_fraction", mean_std_json(s.solid_fraction)},
+            {"q_over_p", mean_std_json(s.q_over_p)},
+            {"p", mean_std_json(s.p)},
+            {"coordination", mean_std_json(s.coordination)},
+            {"floating_fraction", mean_std_json(s.floating_fraction)}}}};
+}
+
+v1::MetricRow to_metric_row(const SeriesRow& r) {
+  v1::MetricRow m;
+  m.set_step(r.step);
+  m.set_strain(r.strain);
+  m.set_time(r.time);
+  m.set_solid_fraction(r.solid_fraction);
+  m.set_sxx(r.sxx);
+  m.set_syy(r.syy);
+  m.set_sxy(r.sxy);
+  m.set_p(r.p);
+  m.set_q(r.q);
+  m.set_q_over_p(r.q_over_p);
+  m.set_coordination(r.coordination);
+  m.set_floating_fraction(r.floating_fraction);
+  m.set_wall_normal(r.wall_normal);
+  m.set_wall_shear(r.wall_shear);
+  m.set_nlgs_iterations(r.nlgs_iterations);
+  m.set_nlgs_residual(r.nlgs_residual);
+  m.set_max_penetration(r.max_penetration);
+  m.set_kinetic_energy(r.kinetic_energy);
+  return m;
+}
+
+v1::RunResult to_run_result(const RunParams& p, const SimpleShear& run,
+                            const nlohmann::json& details) {
+  const SteadyState s = run.steady_state();
+  const CompressionReport& c = run.compression();
+  v1::RunResult out;
+  out.set_shape_case(p.shape_case == ShapeCase::A   ? v1::Study::A
+                     : p.shape_case == ShapeCase::B ? v1::Study::B
+                                                    : v1::Study::CUSTOM);
+  out.set_size_span(p.size_span);
+  out.set_seed(p.seed);
+  out.set_from_strain(s.from_strain);
+  out.set_rows(s.rows);
+  set(out.mutable_solid_fraction(), s.solid_fraction);
+  set(out.mutable_q_over_p(), s.q_over_p);
+  set(out.mutable_p(), s.p);
+  set(out.mutable_coordination(), s.coordination);
+  set(out.mutable_floating_fraction(), s.floating_fraction);
+  out.set_compression_steps(c.steps);
+  out.set_compression_reached(c.reached);
+  out.set_compression_solid_fraction(c.solid_fraction);
+  out.set_compression_sxx_over_syy(c.sxx_over_syy);
+  out.set_details_json(details.dump());
+  return out;
+}
+
+}  // namespace granular

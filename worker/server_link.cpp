@@ -1,0 +1,236 @@
+#include "worker/server_link.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "proto/sha256.hpp"
+
+namespace granular {
+
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr std::size_t kChunkBytes = 1 << 20;  // the proto's limit per chunk
+constexpr auto kCallDeadline = 30s;
+constexpr auto kTransferDeadline = 10min;
+
+std::unique_ptr<grpc::ClientContext> context(std::chrono::seconds deadline) {
+  auto ctx = std::make_unique<grpc::ClientContext>();
+  ctx->set_deadline(std::chrono::system_clock::now() + deadline);
+  return ctx;
+}
+
+bool transient(const grpc::Status& s) {
+  return s.error_code() == grpc::StatusCode::UNAVAILABLE ||
+         s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
+}
+
+}  // namespace
+
+RpcError::RpcError(const std::string& call, const grpc::Status& status)
+    : std::runtime_error(call + ": " + status.error_message() + " (gRPC code " +
+                         std::to_string(int(status.error_code())) + ")"),
+      code(status.error_code()) {}
+
+ServerLink::ServerLink(const std::string& address, std::string worker_id,
+                       const std::atomic<bool>& stop)
+    : address_(address), worker_id_(std::move(worker_id)), stop_(stop) {
+  grpc::ChannelArguments args;
+  // Artifacts travel in 1 MiB chunks; leave room for the framing.
+  args.SetMaxReceiveMessageSize(4 << 20);
+  args.SetMaxSendMessageSize(4 << 20);
+  channel_ = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  stub_ = v1::WorkerService::NewStub(channel_);
+}
+
+template <class Call>
+grpc::Status ServerLink::with_retry(const char* name, Call&& call) {
+  auto pause = 200ms;
+  bool warned = false;
+  for (;;) {
+    grpc::Status status = call();
+    if (!transient(status)) {
+      if (warned) spdlog::info("server {} reachable again", address_);
+      return status;
+    }
+    if (stop_) throw Stopping();
+    if (!warned) {
+      spdlog::warn("{}: server {} unavailable ({}); retrying", name, address_,
+                   status.error_message());
+      warned = true;
+    }
+    std::this_thread::sleep_for(pause);
+    pause = std::min<std::chrono::milliseconds>(pause * 2, 5s);
+  }
+}
+
+void ServerLink::check(const char* name, const grpc::Status& status) {
+  if (status.ok()) return;
+  if (status.error_code() == grpc::StatusCode::FAILED_PRECONDITION)
+    throw LeaseLost(std::string(name) + ": " + status.error_message());
+  throw RpcError(name, status);
+}
+
+v1::RegisterWorkerResponse ServerLink::register_worker(int slots, const std::string& host) {
+  v1::RegisterWorkerRequest req;
+  req.set_worker_id(worker_id_);
+  req.set_host(host);
+  req.set_slots(slots);
+  req.set_software_version(GRANULAR_VERSION);
+  v1::RegisterWorkerResponse resp;
+  check("RegisterWorker", with_retry("RegisterWorker", [&] {
+          auto ctx = context(kCallDeadline);
+          // The first call waits for the server to come up instead of failing at once.
+          ctx->set_wait_for_ready(true);
+          return stub_->RegisterWorker(ctx.get(), req, &resp);
+        }));
+  return resp;
+}
+
+std::optional<v1::RunAssignment> ServerLink::claim() {
+  v1::ClaimRunRequest req;
+  req.set_worker_id(worker_id_);
+  v1::ClaimRunResponse resp;
+  check("ClaimRun", with_retry("ClaimRun", [&] {
+          auto ctx = context(kCallDeadline);
+          return stub_->ClaimRun(ctx.get(), req, &resp);
+        }));
+  if (!resp.has_run()) return std::nullopt;
+  return resp.run();
+}
+
+v1::HeartbeatResponse ServerLink::heartbeat(const std::string& run_id,
+                                            const v1::RunProgress& progress) {
+  v1::HeartbeatRequest req;
+  req.set_worker_id(worker_id_);
+  req.set_run_id(run_id);
+  *req.mutable_progress() = progress;
+  v1::HeartbeatResponse resp;
+  check("Heartbeat", with_retry("Heartbeat", [&] {
+          auto ctx = context(kCallDeadline);
+          return stub_->Heartbeat(ctx.get(), req, &resp);
+        }));
+  return resp;
+}
+
+v1::HeartbeatResponse ServerLink::report_metrics(const std::string& run_id,
+                                                 const std::vector<v1::MetricRow>& rows,
+                                                 const v1::RunProgress& progress) {
+  v1::ReportMetricsRequest req;
+  req.set_worker_id(worker_id_);
+  req.set_run_id(run_id);
+  for (const v1::MetricRow& r : rows)
+    *req.add_rows() = r;
+  *req.mutable_progress() = progress;
+  v1::HeartbeatResponse resp;
+  check("ReportMetrics", with_retry("ReportMetrics", [&] {
+          auto ctx = context(kCallDeadline);
+          return stub_->ReportMetrics(ctx.get(), req, &resp);
+        }));
+  return resp;
+}
+
+void ServerLink::upload(const std::string& run_id, const std::string& kind,
+                        const std::filesystem::path& file) {
+  const std::string digest = sha256_file(file);
+  const auto size = static_cast<std::int64_t>(std::filesystem::file_size(file));
+  v1::UploadArtifactResponse resp;
+  const grpc::Status status = with_retry("UploadArtifact", [&] {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw std::runtime_error("upload: cannot read " + file.string());
+    auto ctx = context(std::chrono::duration_cast<std::chrono::seconds>(kTransferDeadline));
+    auto writer = stub_->UploadArtifact(ctx.get(), &resp);
+    v1::ArtifactChunk chunk;
+    v1::ArtifactHeader* h = chunk.mutable_header();
+    h->set_worker_id(worker_id_);
+    h->set_run_id(run_id);
+    h->set_kind(kind);
+    h->set_size(size);
+    h->set_sha256(digest);
+    bool ok = writer->Write(chunk);
+    std::string buffer(kChunkBytes, '\0');
+    while (ok && in) {
+      in.read(buffer.data(), std::streamsize(buffer.size()));
+      const auto got = static_cast<std::size_t>(in.gcount());
+      if (got == 0) break;
+      chunk.Clear();
+      chunk.set_data(buffer.data(), got);
+      ok = writer->Write(chunk);
+    }
+    writer->WritesDone();
+    return writer->Finish();
+  });
+  check("UploadArtifact", status);
+  if (resp.sha256() != digest)
+    throw std::runtime_error("upload of " + file.string() + ": the server stored digest " +
+                             resp.sha256() + ", expected " + digest);
+}
+
+bool ServerLink::download(const std::string& run_id, const std::string& kind,
+                          const std::filesystem::path& file) {
+  v1::DownloadArtifactRequest req;
+  req.set_worker_id(worker_id_);
+  req.set_run_id(run_id);
+  req.set_kind(kind);
+  const std::filesystem::path part = file.string() + ".part";
+  std::string expected;
+  std::int64_t expected_size = -1;
+  const grpc::Status status = with_retry("DownloadArtifact", [&] {
+    std::ofstream out(part, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("download: cannot write " + part.string());
+    auto ctx = context(std::chrono::duration_cast<std::chrono::seconds>(kTransferDeadline));
+    auto reader = stub_->DownloadArtifact(ctx.get(), req);
+    v1::ArtifactChunk chunk;
+    while (reader->Read(&chunk)) {
+      if (chunk.has_header()) {
+        expected = chunk.header().sha256();
+        expected_size = chunk.header().size();
+      } else {
+        out.write(chunk.data().data(), std::streamsize(chunk.data().size()));
+      }
+    }
+    return reader->Finish();
+  });
+  if (status.error_code() == grpc::StatusCode::NOT_FOUND) {
+    std::filesystem::remove(part);
+    return false;
+  }
+  check("DownloadArtifact", status);
+  const std::string got = sha256_file(part);
+  if (got != expected || std::int64_t(std::filesystem::file_size(part)) != expected_size)
+    throw std::runtime_error("download of " + kind + " of " + run_id +
+                             ": checksum mismatch (got " + got + ", expected " + expected + ")");
+  std::filesystem::rename(part, file);
+  return true;
+}
+
+void ServerLink::complete(const std::string& run_id, const v1::RunResult& result) {
+  v1::CompleteRunRequest req;
+  req.set_worker_id(worker_id_);
+  req.set_run_id(run_id);
+  *req.mutable_result() = result;
+  v1::CompleteRunResponse resp;
+  check("CompleteRun", with_retry("CompleteRun", [&] {
+          auto ctx = context(kCallDeadline);
+          return stub_->CompleteRun(ctx.get(), req, &resp);
+        }));
+}
+
+void ServerLink::fail(const std::string& run_id, const std::string& error) {
+  v1::FailRunRequest req;
+  req.set_worker_id(worker_id_);
+  req.set_run_id(run_id);
+  req.set_error(error);
+  v1::CompleteRunResponse resp;
+  check("FailRun", with_retry("FailRun", [&] {
+          auto ctx = context(kCallDeadline);
+          return stub_->FailRun(ctx.get(), req, &resp);
+        }));
+}
+
+}  // namespace granular
