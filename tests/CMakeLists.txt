@@ -22,3 +22,6 @@ endfunction()
 
 granular_add_tests(unit unit)
 granular_add_tests(physics physics)
+# Numerical stability: the engine driven where it could break (docs/accuracy.md). CI runs the
+# reduced sizes; GRANULAR_STABILITY_FULL=1 in the environment runs the full ones.
+granular_add_tests(stability stability)
