@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
 
   CLI::App app{"granular: client of the granular study service"};
   app.require_subcommand(1);
+  // --server and --timeout also after the sub-command ("granular list --server h:1").
+  app.fallthrough();
   std::optional<std::string> server;
   double timeout_s = 30.0;
   app.add_option("--server", server,

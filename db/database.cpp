@@ -47,7 +47,9 @@ Statement::Statement(sqlite3* db, std::string_view sql) : db_(db), sql_(sql) {
   }
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::~Statement() {
+  sqlite3_finalize(stmt_);
+}
 
 void Statement::bind_int64(int index, std::int64_t value) {
   const int rc = sqlite3_bind_int64(stmt_, index, value);
@@ -60,8 +62,8 @@ void Statement::bind_double(int index, double value) {
 }
 
 void Statement::bind_text(int index, std::string_view value) {
-  const int rc = sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT,
-                                     SQLITE_UTF8);
+  const int rc =
+      sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT, SQLITE_UTF8);
   if (rc != SQLITE_OK) throw_sqlite(db_, rc, "cannot bind parameter " + std::to_string(index));
 }
 
@@ -99,7 +101,9 @@ bool Statement::is_null(int column) const {
   return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
 }
 
-std::int64_t Statement::int64(int column) const { return sqlite3_column_int64(stmt_, column); }
+std::int64_t Statement::int64(int column) const {
+  return sqlite3_column_int64(stmt_, column);
+}
 
 double Statement::real(int column) const {
   if (is_null(column)) return std::numeric_limits<double>::quiet_NaN();
@@ -123,17 +127,17 @@ std::optional<std::string> Statement::optional_text(int column) const {
 }
 
 Query::Query(Statement& statement) : s_(&statement) {
-  if (s_->in_use) {
+  if (s_->in_use_) {
     throw std::logic_error("statement already in use (nested query): \"" + shorten(s_->sql()) +
                            "\"");
   }
-  s_->in_use = true;
+  s_->in_use_ = true;
 }
 
 Query::~Query() {
   if (s_ != nullptr) {
     s_->reset();
-    s_->in_use = false;
+    s_->in_use_ = false;
   }
 }
 
@@ -217,9 +221,13 @@ std::int64_t Database::pragma_int(std::string_view sql) {
   return s.int64(0);
 }
 
-std::int64_t Database::changes() const { return sqlite3_changes64(db_); }
+std::int64_t Database::changes() const {
+  return sqlite3_changes64(db_);
+}
 
-bool Database::in_transaction() const { return sqlite3_get_autocommit(db_) == 0; }
+bool Database::in_transaction() const {
+  return sqlite3_get_autocommit(db_) == 0;
+}
 
 Transaction::Transaction(Database& db, TxMode mode) : db_(db) {
   if (mode == TxMode::Deferred) {

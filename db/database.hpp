@@ -94,9 +94,10 @@ class Statement {
   std::optional<std::string> optional_text(int column) const;
 
   const std::string& sql() const { return sql_; }
-  bool in_use = false;  // held by a Query; guards against re-entrant use of a cached statement
 
  private:
+  friend class Query;
+  bool in_use_ = false;  // held by a Query: a cached statement must not be re-entered
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
   std::string sql_;

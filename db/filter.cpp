@@ -10,7 +10,9 @@ namespace granular::db::detail {
 
 namespace {
 
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
 
 class FilterParser {
  public:
@@ -50,10 +52,12 @@ class FilterParser {
     }
     ++pos_;  // '='
     bool known = false;
-    for (std::string_view k : allowed_) known = known || k == key;
+    for (std::string_view k : allowed_)
+      known = known || k == key;
     if (!known) {
       std::string list;
-      for (std::string_view k : allowed_) list += (list.empty() ? "" : ", ") + std::string(k);
+      for (std::string_view k : allowed_)
+        list += (list.empty() ? "" : ", ") + std::string(k);
       fail("unknown key \"" + key + "\" (known: " + list + ")");
     }
     const std::string value = this->value(key);
@@ -104,7 +108,8 @@ class FilterParser {
   }
 
   void skip_blanks() {
-    while (!at_end() && is_blank(peek())) ++pos_;
+    while (!at_end() && is_blank(peek()))
+      ++pos_;
   }
   bool at_end() const { return pos_ >= text_.size(); }
   char peek() const { return text_[pos_]; }

@@ -43,17 +43,15 @@ void Store::append_metrics(const std::string& run_id, const std::string& worker_
       "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   for (const MetricRow& r : rows) {
     Query q(insert);
-    q->bind_all(run_id, r.step, r.strain, r.time, r.solid_fraction, r.sxx, r.syy, r.sxy, r.p,
-                r.q, r.q_over_p, r.coordination, r.floating_fraction, r.wall_normal,
-                r.wall_shear, r.nlgs_iterations, r.nlgs_residual, r.max_penetration,
-                r.kinetic_energy);
+    q->bind_all(run_id, r.step, r.strain, r.time, r.solid_fraction, r.sxx, r.syy, r.sxy, r.p, r.q,
+                r.q_over_p, r.coordination, r.floating_fraction, r.wall_normal, r.wall_shear,
+                r.nlgs_iterations, r.nlgs_residual, r.max_penetration, r.kinetic_energy);
     q->run();
   }
   tx.commit();
 }
 
-std::vector<MetricRow> Store::series(const std::string& run_id, std::int64_t from_step,
-                                     int limit) {
+std::vector<MetricRow> Store::series(const std::string& run_id, std::int64_t from_step, int limit) {
   detail::require_positive("limit", limit);
   std::lock_guard lock(mutex_);
   Transaction tx(db_, TxMode::Deferred);
@@ -76,9 +74,9 @@ std::vector<MetricRow> Store::series(const std::string& run_id, std::int64_t fro
       MetricRow r;
       int c = 0;
       r.step = q->int64(c++);
-      for (double* v : {&r.strain, &r.time, &r.solid_fraction, &r.sxx, &r.syy, &r.sxy, &r.p,
-                        &r.q, &r.q_over_p, &r.coordination, &r.floating_fraction,
-                        &r.wall_normal, &r.wall_shear}) {
+      for (double* v :
+           {&r.strain, &r.time, &r.solid_fraction, &r.sxx, &r.syy, &r.sxy, &r.p, &r.q, &r.q_over_p,
+            &r.coordination, &r.floating_fraction, &r.wall_normal, &r.wall_shear}) {
         *v = q->real(c++);
       }
       r.nlgs_iterations = static_cast<int>(q->int64(c++));
@@ -98,8 +96,8 @@ std::optional<RunResult> Store::result(const std::string& run_id) {
   if (!run_exists_locked(run_id)) throw NotFound("no run with id \"" + run_id + "\"");
   std::optional<RunResult> out;
   {
-    static const std::string sql = "SELECT " + std::string(detail::kResultColumns) +
-                                   " FROM results res WHERE res.run_id = ?";
+    static const std::string sql =
+        "SELECT " + std::string(detail::kResultColumns) + " FROM results res WHERE res.run_id = ?";
     auto q = db_.query(sql, run_id);
     if (q->step()) out = detail::read_result(*q, 0);
   }
@@ -171,8 +169,7 @@ void Store::put_artifact(const std::string& run_id, const std::string& kind,
   detail::require_nonempty("path", path);
   if (size < 0) throw std::invalid_argument("size must be >= 0, got " + std::to_string(size));
   if (!is_sha256(sha256)) {
-    throw std::invalid_argument("sha256 must be 64 lowercase hex digits, got \"" + sha256 +
-                                "\"");
+    throw std::invalid_argument("sha256 must be 64 lowercase hex digits, got \"" + sha256 + "\"");
   }
   std::lock_guard lock(mutex_);
   Transaction tx(db_, TxMode::Immediate);
@@ -200,10 +197,11 @@ std::vector<Artifact> Store::list_artifacts(const std::string& run_id) {
   if (!run_exists_locked(run_id)) throw NotFound("no run with id \"" + run_id + "\"");
   std::vector<Artifact> out;
   {
-    static const std::string sql =
-        "SELECT " + std::string(kArtifactColumns) + " FROM artifacts WHERE run_id = ? ORDER BY kind";
+    static const std::string sql = "SELECT " + std::string(kArtifactColumns) +
+                                   " FROM artifacts WHERE run_id = ? ORDER BY kind";
     auto q = db_.query(sql, run_id);
-    while (q->step()) out.push_back(read_artifact(*q));
+    while (q->step())
+      out.push_back(read_artifact(*q));
   }
   tx.commit();
   return out;

@@ -186,9 +186,13 @@ constexpr std::array kMigrations = {
 
 }  // namespace
 
-std::span<const Migration> migrations() { return kMigrations; }
+std::span<const Migration> migrations() {
+  return kMigrations;
+}
 
-int latest_schema_version() { return kMigrations.back().version; }
+int latest_schema_version() {
+  return kMigrations.back().version;
+}
 
 int schema_version(Database& db) {
   return static_cast<int>(db.pragma_int("PRAGMA user_version"));

@@ -35,6 +35,8 @@ int schema_version(Database& db);
 // application, std::invalid_argument when `list` is not numbered 1, 2, 3..., and db::Error
 // (naming the migration) when one fails.
 int migrate(Database& db, std::span<const Migration> list);
-inline int migrate(Database& db) { return migrate(db, migrations()); }
+inline int migrate(Database& db) {
+  return migrate(db, migrations());
+}
 
 }  // namespace granular::db

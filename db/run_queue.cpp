@@ -73,14 +73,13 @@ int Store::expire_leases_locked(std::int64_t now_ms) {
                    e.owner);
     } else if (e.attempts < e.max_attempts) {
       end_lease(db_, e.id, RunState::Queued, std::nullopt, std::nullopt);
-      spdlog::warn("run {}: lease of worker {} expired on attempt {}/{}; requeued", e.id,
-                   e.owner, e.attempts, e.max_attempts);
+      spdlog::warn("run {}: lease of worker {} expired on attempt {}/{}; requeued", e.id, e.owner,
+                   e.attempts, e.max_attempts);
     } else {
       const std::string error = "lease expired after " + std::to_string(e.attempts) +
                                 " attempts: " + e.last_error.value_or("worker lost");
       end_lease(db_, e.id, RunState::Failed, error, now_ms);
-      spdlog::warn("run {}: lease of worker {} expired on the last attempt; FAILED", e.id,
-                   e.owner);
+      spdlog::warn("run {}: lease of worker {} expired on the last attempt; FAILED", e.id, e.owner);
     }
   }
   return static_cast<int>(expired.size());
@@ -140,9 +139,22 @@ std::optional<Lease> Store::claim_run(const std::string& worker_id, std::int64_t
   db_.query("UPDATE workers SET last_seen = ? WHERE id = ?", now_ms, worker_id)->run();
   tx.commit();
   spdlog::debug("run {} ({}) leased to worker {}, attempt {}/{}{}", lease.run_id, lease.name,
-               worker_id, lease.attempt, lease.max_attempts,
-               lease.checkpoint ? ", resuming from a checkpoint" : "");
+                worker_id, lease.attempt, lease.max_attempts,
+                lease.checkpoint ? ", resuming from a checkpoint" : "");
   return lease;
+}
+
+int Store::extend_running_leases(std::int64_t lease_ms, std::int64_t now_ms) {
+  check_lease_ms(lease_ms);
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_, TxMode::Immediate);
+  db_.query("UPDATE runs SET lease_expires_at = max(lease_expires_at, ?) WHERE state = 'RUNNING'",
+            now_ms + lease_ms)
+      ->run();
+  const auto n = static_cast<int>(db_.changes());
+  tx.commit();
+  if (n > 0) spdlog::info("{} running leases extended to at least {} ms", n, now_ms + lease_ms);
+  return n;
 }
 
 HeartbeatReply Store::heartbeat(const std::string& run_id, const std::string& worker_id,
@@ -222,7 +234,8 @@ void Store::complete_waiters_locked(const std::string& run_id, std::int64_t now_
   std::vector<std::string> waiters;
   {
     auto q = db_.query("SELECT id FROM runs WHERE reused_from = ? AND state = 'QUEUED'", run_id);
-    while (q->step()) waiters.push_back(q->text(0));
+    while (q->step())
+      waiters.push_back(q->text(0));
   }
   for (const std::string& id : waiters) {
     db_.query(
@@ -253,9 +266,9 @@ RunState Store::fail_run(const std::string& run_id, const std::string& worker_id
     max_attempts = static_cast<int>(q->int64(1));
     cancelled = q->int64(2) != 0;
   }
-  const RunState state = cancelled                    ? RunState::Cancelled
-                         : attempts < max_attempts    ? RunState::Queued
-                                                      : RunState::Failed;
+  const RunState state = cancelled                 ? RunState::Cancelled
+                         : attempts < max_attempts ? RunState::Queued
+                                                   : RunState::Failed;
   end_lease(db_, run_id, state, error,
             state == RunState::Queued ? std::nullopt : std::optional<std::int64_t>(now_ms));
   tx.commit();

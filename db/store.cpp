@@ -25,7 +25,9 @@ std::uint64_t seed_rng() {
 
 }  // namespace
 
-const char* to_string(RunState state) { return kStateNames.at(static_cast<std::size_t>(state)); }
+const char* to_string(RunState state) {
+  return kStateNames.at(static_cast<std::size_t>(state));
+}
 
 RunState parse_run_state(std::string_view text) {
   for (std::size_t i = 0; i < kStateNames.size(); ++i) {
@@ -91,8 +93,7 @@ StudySummary read_study_summary(const Statement& s) {
 RunResult read_result(const Statement& s, int first) {
   RunResult r;
   int c = first;
-  for (MeanStd* m : {&r.solid_fraction, &r.q_over_p, &r.p, &r.coordination,
-                     &r.floating_fraction}) {
+  for (MeanStd* m : {&r.solid_fraction, &r.q_over_p, &r.p, &r.coordination, &r.floating_fraction}) {
     m->mean = s.real(c++);
     m->std = s.real(c++);
   }
@@ -147,8 +148,7 @@ Store::~Store() = default;
 
 std::string Store::new_id(const char* prefix) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%s-%016llx", prefix,
-                static_cast<unsigned long long>(rng_()));
+  std::snprintf(buf, sizeof buf, "%s-%016llx", prefix, static_cast<unsigned long long>(rng_()));
   return buf;
 }
 
@@ -176,8 +176,8 @@ std::vector<WorkerRecord> Store::list_workers() {
   std::vector<WorkerRecord> out;
   auto q = db_.query("SELECT id, host, slots, registered_at, last_seen FROM workers ORDER BY id");
   while (q->step()) {
-    out.push_back({q->text(0), q->text(1), static_cast<int>(q->int64(2)), q->int64(3),
-                   q->int64(4)});
+    out.push_back(
+        {q->text(0), q->text(1), static_cast<int>(q->int64(2)), q->int64(3), q->int64(4)});
   }
   return out;
 }

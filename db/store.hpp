@@ -83,6 +83,12 @@ class Store {
   // error or 'worker lost'>"; in a cancelled study it becomes CANCELLED. Returns how many.
   int expire_leases(std::int64_t now_ms);
 
+  // For a server that starts again: every RUNNING run's lease is extended to at least
+  // now + lease_ms, expired or not, so that workers that kept computing while nobody could
+  // take their heartbeats keep their runs. Call it before any claim, heartbeat or expiry.
+  // Returns how many leases were extended.
+  int extend_running_leases(std::int64_t lease_ms, std::int64_t now_ms);
+
   // Extends the lease to now + lease_ms and records progress, when the worker still holds it.
   // lease_ok = false when it does not (another owner, expired, no longer RUNNING). When the
   // study is cancelled the run becomes CANCELLED here and the reply says cancel (lease_ok
@@ -108,8 +114,7 @@ class Store {
   // The worker stopped the run because its study is cancelled. Returns false when the run was
   // CANCELLED already (by heartbeat). LeaseLost when the worker does not hold it, Conflict when
   // the study is not cancelled.
-  bool run_cancelled(const std::string& run_id, const std::string& worker_id,
-                     std::int64_t now_ms);
+  bool run_cancelled(const std::string& run_id, const std::string& worker_id, std::int64_t now_ms);
 
   // ---- artifacts, series, results ----------------------------------------------------------
 

@@ -33,7 +33,8 @@ void validate(const NewStudy& study) {
                                   std::to_string(r.size_span));
     }
     bool hex = r.params_hash.size() == 64;
-    for (char c : r.params_hash) hex = hex && ((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'));
+    for (char c : r.params_hash)
+      hex = hex && ((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'));
     if (!hex) {
       throw std::invalid_argument(at + ".params_hash must be 64 lowercase hex digits, got \"" +
                                   r.params_hash + "\"");
@@ -50,8 +51,8 @@ std::string study_sql(const detail::Filter& f, bool after) {
 }
 
 std::string run_sql(const detail::Filter& f, bool after) {
-  std::string sql = "SELECT " + std::string(detail::kRunColumns) +
-                    " FROM runs r WHERE r.study_id = :study";
+  std::string sql =
+      "SELECT " + std::string(detail::kRunColumns) + " FROM runs r WHERE r.study_id = :study";
   if (f.state) sql += " AND r.state = :state";
   if (f.name) sql += " AND r.name = :name";
   if (after) sql += " AND r.ordinal > :after";
@@ -83,7 +84,8 @@ SubmitOutcome Store::submit_study(const NewStudy& study, std::int64_t now_ms) {
       out.study_id = *known;
       out.existed = true;
       auto q = db_.query("SELECT id FROM runs WHERE study_id = ? ORDER BY ordinal", *known);
-      while (q->step()) out.run_ids.push_back(q->text(0));
+      while (q->step())
+        out.run_ids.push_back(q->text(0));
       return out;  // nothing written: the rollback of tx is a no-op
     }
   }
@@ -203,9 +205,10 @@ int Store::cancel_study(const std::string& study_id, std::int64_t now_ms) {
     if (q->step()) running = q->int64(0);
   }
   tx.commit();
-  spdlog::info("study {} cancelled: {} queued runs cancelled, {} running told at their next "
-               "heartbeat",
-               study_id, cancelled, running);
+  spdlog::info(
+      "study {} cancelled: {} queued runs cancelled, {} running told at their next "
+      "heartbeat",
+      study_id, cancelled, running);
   return cancelled;
 }
 

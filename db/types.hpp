@@ -136,8 +136,8 @@ struct Lease {
 };
 
 struct HeartbeatReply {
-  bool lease_ok = false;  // false: stop the run, report nothing more
-  bool cancel = false;    // the study is cancelled; the run is CANCELLED already
+  bool lease_ok = false;              // false: stop the run, report nothing more
+  bool cancel = false;                // the study is cancelled; the run is CANCELLED already
   std::int64_t lease_expires_at = 0;  // the new expiry when lease_ok
 };
 

@@ -1,14 +1,49 @@
 #!/usr/bin/env bash
-# Sets up a fresh Debian 12 machine (packages), builds granular and runs the main job: two small
-# studies (case A and case B, size spans 0 and 0.5, 150 grains, 30 % strain) run one after the
-# other with `granular-worker run`. Progress on stderr; each study's results as JSON on stdout.
-# Results and time series land in ${GRANULAR_DEMO_OUT:-demo-results}/.
+# Sets up a fresh Debian 12 machine (packages), builds granular and runs the main job through
+# the service: a granular-server with its embedded SQLite store on a free loopback port, one
+# local worker with a slot per core, two small studies submitted with the `granular` client
+# (case A and case B, size spans 0 and 0.5, 150 grains, 30 % strain), watched to the end, and
+# their steady-state tables printed. Progress and logs on stderr; the tables on stdout.
+# The server's data (SQLite file, HDF5 archives) stays in ${GRANULAR_DEMO_DATA:-demo-data}/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh >&2
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >&2
-cmake --build build -j "$(nproc)" --target granular-worker >&2
-out="${GRANULAR_DEMO_OUT:-demo-results}"
-for study in docs/examples/small-study-A.json docs/examples/small-study-B.json; do
-  ./build/worker/granular-worker run "$study" --out "$out"
+cmake --build build -j "$(nproc)" --target granular-server granular-worker granular >&2
+
+data="${GRANULAR_DEMO_DATA:-demo-data}"
+mkdir -p "$data"
+rm -f "$data/port"
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+}
+trap cleanup EXIT
+
+./build/server/granular-server --listen 127.0.0.1:0 --port-file "$data/port" --data "$data" \
+  2>"$data/server.log" &
+pids+=($!)
+for _ in $(seq 100); do [ -s "$data/port" ] && break; sleep 0.1; done
+[ -s "$data/port" ] || { cat "$data/server.log" >&2; echo "demo: the server did not start" >&2; exit 1; }
+export GRANULAR_SERVER="127.0.0.1:$(cat "$data/port")"
+echo "demo: server on $GRANULAR_SERVER (log: $data/server.log)" >&2
+
+./build/worker/granular-worker serve --slots "$(nproc)" --work "$data/worker" \
+  2>"$data/worker.log" &
+pids+=($!)
+
+studies=()
+for file in docs/examples/small-study-A.json docs/examples/small-study-B.json; do
+  id=$(./build/client/granular submit "$file" --json | sed -n 's/.*"id": *"\(st-[0-9a-f]*\)".*/\1/p' | head -1)
+  [ -n "$id" ] || { echo "demo: submitting $file failed" >&2; exit 1; }
+  echo "demo: submitted $file as $id" >&2
+  studies+=("$id")
+done
+for id in "${studies[@]}"; do
+  ./build/client/granular watch "$id" >&2
+done
+for id in "${studies[@]}"; do
+  echo "== study $id"
+  ./build/client/granular results "$id"
 done

@@ -45,37 +45,6 @@ struct Args {
   int max_attempts = 3;
 };
 
-// Runs that were RUNNING when the server went down get a fresh lease, so their workers can
-// reconnect and carry on instead of losing the run to an expiry that happened while nobody
-// could heartbeat.
-int renew_running_leases(db::Store& store, std::int64_t lease_ms) {
-  int renewed = 0;
-  db::ListQuery studies;
-  studies.page_size = 1000;
-  studies.filter = "state=RUNNING";
-  for (;;) {
-    const auto page = store.list_studies(studies);
-    for (const db::StudySummary& s : page.items) {
-      db::ListQuery runs;
-      runs.page_size = 1000;
-      runs.filter = "state=RUNNING";
-      for (;;) {
-        const auto rp = store.list_runs(s.id, runs);
-        for (const db::RunRecord& r : rp.items)
-          if (r.lease_owner &&
-              store.heartbeat(r.id, *r.lease_owner, lease_ms, r.progress_strain, server::now_ms())
-                  .lease_ok)
-            ++renewed;
-        if (rp.next_page_token.empty()) break;
-        runs.page_token = rp.next_page_token;
-      }
-    }
-    if (page.next_page_token.empty()) break;
-    studies.page_token = page.next_page_token;
-  }
-  return renewed;
-}
-
 int serve(const Args& a) {
   const fs::path data(a.data);
   fs::create_directories(data);
@@ -87,7 +56,10 @@ int serve(const Args& a) {
   lease.heartbeat = std::chrono::milliseconds(std::llround(a.heartbeat_seconds * 1000));
   server::ServiceLimits limits;
   limits.max_attempts = a.max_attempts;
-  if (int n = renew_running_leases(store, lease.lease.count()); n > 0)
+  // Runs that were RUNNING when the server went down get a fresh lease, so their workers
+  // (which retry while it is away) carry on instead of losing the run to an expiry that
+  // happened while nobody could heartbeat.
+  if (int n = store.extend_running_leases(lease.lease.count(), server::now_ms()); n > 0)
     spdlog::info("renewed the leases of {} run(s) in flight before the restart", n);
 
   server::StudyServiceImpl studies(store, artifacts, board, limits);

@@ -19,6 +19,7 @@
 #include "proto/study_json.hpp"
 #include "proto/study_runs.hpp"
 #include "solver/simple_shear.hpp"
+#include "worker/run_report.hpp"
 
 namespace granular {
 
@@ -62,43 +63,6 @@ void write_csv(const fs::path& path, const SimpleShear& run) {
     for (const SeriesRow& r : run.series())
       out << series_csv_line(r) << '\n';
   });
-}
-
-json mean_std_json(const MeanStd& m) {
-  return {{"mean", m.mean}, {"std", m.std}};
-}
-
-json run_summary(const RunParams& p, const std::string& hash, const SimpleShear& run,
-                 const fs::path& csv) {
-  const SteadyState s = run.steady_state();
-  const CompressionReport& c = run.compression();
-  return {{"case", to_string(p.shape_case)},
-          {"size_span", p.size_span},
-          {"seed", p.seed},
-          {"params_hash", hash},
-          {"compression",
-           {{"reached", c.reached},
-            {"steps", c.steps},
-            {"solid_fraction", c.solid_fraction},
-            {"p", c.p},
-            {"sxx_over_syy", c.sxx_over_syy},
-            {"period", c.period},
-            {"height", c.height}}},
-          {"shear",
-           {{"initial_height", run.initial_height()},
-            {"shear_rate", run.shear_rate()},
-            {"wall_velocity", run.wall_velocity()},
-            {"steps", run.shear_steps_total()},
-            {"steps_not_converged", run.world().stats().steps_not_converged}}},
-          {"steady_state",
-           {{"from_strain", s.from_strain},
-            {"rows", s.rows},
-            {"solid_fraction", mean_std_json(s.solid_fraction)},
-            {"q_over_p", mean_std_json(s.q_over_p)},
-            {"p", mean_std_json(s.p)},
-            {"coordination", mean_std_json(s.coordination)},
-            {"floating_fraction", mean_std_json(s.floating_fraction)}}},
-          {"series_csv", csv.string()}};
 }
 
 // A progress line on stderr: in place on a terminal, one line every few seconds otherwise.
@@ -220,7 +184,8 @@ int run_study(const RunArgs& a) {
         return 130;
       }
       write_csv(csv, *run);
-      json summary = run_summary(p, hash, *run, csv);
+      json summary = run_summary(p, hash, *run);
+      summary["series_csv"] = csv.string();
       write_atomically(done, [&](std::ostream& o) { o << summary.dump(2) << '\n'; });
       fs::remove(chk);
       results.push_back(summary);

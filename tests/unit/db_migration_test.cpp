@@ -37,7 +37,8 @@ class MigrationTest : public ::testing::Test {
 std::vector<std::string> tables(Database& db) {
   std::vector<std::string> out;
   auto q = db.query("SELECT name FROM sqlite_schema WHERE type = 'table' ORDER BY name");
-  while (q->step()) out.push_back(q->text(0));
+  while (q->step())
+    out.push_back(q->text(0));
   return out;
 }
 
@@ -176,7 +177,8 @@ TEST_F(MigrationTest, ConcurrentOpenersMigrateAFreshFileOnce) {
       }
     });
   }
-  for (auto& t : threads) t.join();
+  for (auto& t : threads)
+    t.join();
   EXPECT_EQ(failures.load(), 0);
   EXPECT_EQ(applied.load(), latest_schema_version());
 }

@@ -18,11 +18,13 @@
 
 #include "db/errors.hpp"
 #include "db/store.hpp"
+#include "tests/support/refusal.hpp"
 
 namespace granular::db {
 namespace {
 
 namespace fs = std::filesystem;
+using granular::testing::refusal;
 
 constexpr std::int64_t kLease = 10'000;
 
@@ -36,8 +38,8 @@ NewStudy make_study(const std::string& name, int runs, std::uint64_t first_hash,
     char hash[65];
     std::snprintf(hash, sizeof hash, "%064llx",
                   static_cast<unsigned long long>(first_hash + static_cast<std::uint64_t>(i)));
-    s.runs.push_back({0.5, static_cast<std::uint64_t>(i + 1), name + "-" + std::to_string(i),
-                      hash, "granular-run/1\nshape_case=A\n"});
+    s.runs.push_back({0.5, static_cast<std::uint64_t>(i + 1), name + "-" + std::to_string(i), hash,
+                      "granular-run/1\nshape_case=A\n"});
   }
   return s;
 }
@@ -48,16 +50,6 @@ RunResult make_result() {
   r.rows = 10;
   r.result_json = "{}";
   return r;
-}
-
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no std::invalid_argument thrown";
-  return "";
 }
 
 class QueueTest : public ::testing::Test {
@@ -84,9 +76,10 @@ TEST_F(QueueTest, ClaimTakesTheOldestQueuedRunFirst) {
   const auto newer = store().submit_study(make_study("newer", 2, 100), 20);
   const auto older = store().submit_study(make_study("older", 2, 200), 10);
   std::vector<std::string> order;
-  while (const auto lease = store().claim_run("w", kLease, 30)) order.push_back(lease->run_id);
-  const std::vector<std::string> expected = {older.run_ids[0], older.run_ids[1],
-                                             newer.run_ids[0], newer.run_ids[1]};
+  while (const auto lease = store().claim_run("w", kLease, 30))
+    order.push_back(lease->run_id);
+  const std::vector<std::string> expected = {older.run_ids[0], older.run_ids[1], newer.run_ids[0],
+                                             newer.run_ids[1]};
   EXPECT_EQ(order, expected);
 }
 
@@ -132,10 +125,10 @@ TEST_F(QueueTest, BadLeaseArgumentsAreRefusedNamingThem) {
   const auto lease = store().claim_run("w", kLease, 2);
   EXPECT_NE(refusal([&] { store().heartbeat(lease->run_id, "w", -5, 0.0, 3); }).find("-5"),
             std::string::npos);
-  EXPECT_NE(
-      refusal([&] { store().heartbeat(lease->run_id, "w", kLease, std::nan(""), 3); })
-          .find("progress_strain"),
-      std::string::npos);
+  EXPECT_NE(refusal([&] {
+              store().heartbeat(lease->run_id, "w", kLease, std::nan(""), 3);
+            }).find("progress_strain"),
+            std::string::npos);
 }
 
 TEST_F(QueueTest, HeartbeatExtendsTheLeaseAndRecordsProgress) {
@@ -153,6 +146,19 @@ TEST_F(QueueTest, HeartbeatExtendsTheLeaseAndRecordsProgress) {
   EXPECT_EQ(run->last_heartbeat_at, 900);
   EXPECT_EQ(run->progress_strain, 0.25);
   EXPECT_FALSE(store().claim_run("w2", 1000, 1500));
+}
+
+TEST_F(QueueTest, ARestartedServerExtendsEveryRunningLeaseExpiredOrNot) {
+  const auto out = store().submit_study(make_study("restart", 3, 550), 0);
+  store().claim_run("w1", 1000, 0);     // expires at 1000
+  store().claim_run("w2", 100'000, 0);  // expires at 100 000, later than the grace
+  // The server was down from 500 to 5000.
+  EXPECT_EQ(store().extend_running_leases(2000, 5000), 2);
+  EXPECT_EQ(store().get_run(out.run_ids[0])->lease_expires_at, 7000);
+  EXPECT_EQ(store().get_run(out.run_ids[1])->lease_expires_at, 100'000);
+  EXPECT_EQ(store().get_run(out.run_ids[2])->lease_expires_at, std::nullopt);
+  EXPECT_TRUE(store().heartbeat(out.run_ids[0], "w1", 1000, 0.1, 6000).lease_ok);
+  EXPECT_EQ(store().expire_leases(8000), 1);  // w1 renewed to 7000 only
 }
 
 TEST_F(QueueTest, AnExpiredLeaseIsRequeuedAndTheOldOwnerIsRefused) {
@@ -234,8 +240,8 @@ TEST_F(QueueTest, FailRunRequeuesUntilTheLastAttempt) {
     const auto lease = store().claim_run("w", kLease, attempt * 100);
     ASSERT_TRUE(lease) << attempt;
     EXPECT_EQ(lease->attempt, attempt);
-    const RunState s = store().fail_run(lease->run_id, "w", "error " + std::to_string(attempt),
-                                        attempt * 100 + 1);
+    const RunState s =
+        store().fail_run(lease->run_id, "w", "error " + std::to_string(attempt), attempt * 100 + 1);
     EXPECT_EQ(s, attempt < 3 ? RunState::Queued : RunState::Failed) << attempt;
   }
   const auto run = store().get_run(out.run_ids[0]);
@@ -315,8 +321,7 @@ TEST_F(QueueTest, ARetriedRunResumesFromItsCheckpoint) {
   const auto out = store().submit_study(make_study("resume", 1, 1400), 0);
   const auto first = store().claim_run("w1", 1000, 0);
   EXPECT_FALSE(first->has_checkpoint());
-  store().put_artifact(first->run_id, "checkpoint", "/ck/run.bin", 4096, std::string(64, 'f'),
-                       500);
+  store().put_artifact(first->run_id, "checkpoint", "/ck/run.bin", 4096, std::string(64, 'f'), 500);
   const auto second = store().claim_run("w2", 1000, 1500);
   ASSERT_TRUE(second);
   EXPECT_EQ(second->attempt, 2);
@@ -339,7 +344,8 @@ TEST_F(QueueTest, TwentyConnectionsClaimEachOfAHundredRunsExactlyOnce) {
       try {
         Store mine(file());
         const std::string worker = "w" + std::to_string(t);
-        while (!go) std::this_thread::yield();
+        while (!go)
+          std::this_thread::yield();
         while (const auto lease = mine.claim_run(worker, 60'000, 10)) {
           {
             std::lock_guard lock(mutex);
@@ -360,14 +366,17 @@ TEST_F(QueueTest, TwentyConnectionsClaimEachOfAHundredRunsExactlyOnce) {
     });
   }
   go = true;
-  for (auto& t : threads) t.join();
-  for (const auto& e : errors) ADD_FAILURE() << e;
+  for (auto& t : threads)
+    t.join();
+  for (const auto& e : errors)
+    ADD_FAILURE() << e;
   EXPECT_EQ(claimed.size(), 100u);
   const std::set<std::string> distinct(claimed.begin(), claimed.end());
   EXPECT_EQ(distinct.size(), claimed.size()) << "a run was claimed twice";
   EXPECT_EQ(distinct, std::set<std::string>(out.run_ids.begin(), out.run_ids.end()));
   EXPECT_EQ(store().get_study(out.study_id)->summary.runs, (RunCounts{0, 0, 100, 0, 0}));
-  for (const auto& id : out.run_ids) EXPECT_EQ(store().get_run(id)->attempts, 1);
+  for (const auto& id : out.run_ids)
+    EXPECT_EQ(store().get_run(id)->attempts, 1);
 }
 
 TEST_F(QueueTest, OneStoreSharedByThreadsClaimsEachRunExactlyOnce) {
@@ -392,7 +401,8 @@ TEST_F(QueueTest, OneStoreSharedByThreadsClaimsEachRunExactlyOnce) {
       }
     });
   }
-  for (auto& t : threads) t.join();
+  for (auto& t : threads)
+    t.join();
   EXPECT_EQ(errors.load(), 0);
   EXPECT_EQ(claimed.size(), 100u);
   EXPECT_EQ(std::set<std::string>(claimed.begin(), claimed.end()).size(), 100u);
@@ -433,7 +443,8 @@ TEST_F(QueueTest, FourProcessesClaimEachRunExactlyOnce) {
   std::multiset<std::string> claimed;
   for (int p = 0; p < 4; ++p) {
     std::ifstream in(dir_ / ("claims-" + std::to_string(p)));
-    for (std::string id; std::getline(in, id);) claimed.insert(id);
+    for (std::string id; std::getline(in, id);)
+      claimed.insert(id);
   }
   EXPECT_EQ(claimed.size(), 60u);
   EXPECT_EQ(std::set<std::string>(claimed.begin(), claimed.end()),

@@ -18,11 +18,13 @@
 #include "db/database.hpp"
 #include "db/errors.hpp"
 #include "db/store.hpp"
+#include "tests/support/refusal.hpp"
 
 namespace granular::db {
 namespace {
 
 namespace fs = std::filesystem;
+using granular::testing::refusal;
 
 std::string hash_of(std::uint64_t n) {
   char buf[65];
@@ -76,7 +78,9 @@ MetricRow make_row(std::int64_t step, double q_over_p) {
   return r;
 }
 
-std::string sha(char c) { return std::string(64, c); }
+std::string sha(char c) {
+  return std::string(64, c);
+}
 
 class StoreTest : public ::testing::Test {
  protected:
@@ -95,8 +99,7 @@ class StoreTest : public ::testing::Test {
   Store& store() { return *store_; }
 
   // Claims the next run as `worker` and completes it with `result`.
-  std::string run_to_success(const std::string& worker, const RunResult& result,
-                             std::int64_t now) {
+  std::string run_to_success(const std::string& worker, const RunResult& result, std::int64_t now) {
     const auto lease = store().claim_run(worker, 60'000, now);
     if (!lease) {
       ADD_FAILURE() << "nothing to claim";
@@ -109,16 +112,6 @@ class StoreTest : public ::testing::Test {
   fs::path dir_;
   std::unique_ptr<Store> store_;
 };
-
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no std::invalid_argument thrown";
-  return "";
-}
 
 TEST_F(StoreTest, SubmitCreatesAQueuedStudyWithItsRuns) {
   NewStudy s = make_study("sweep", 3, 100);
@@ -209,8 +202,7 @@ TEST_F(StoreTest, SubmitRefusesBadValuesNamingThem) {
             std::string::npos);
   NewStudy json = make_study("j", 1, 1);
   json.study_json.clear();
-  EXPECT_NE(refusal([&] { store().submit_study(json, 1); }).find("study_json"),
-            std::string::npos);
+  EXPECT_NE(refusal([&] { store().submit_study(json, 1); }).find("study_json"), std::string::npos);
   EXPECT_TRUE(store().list_studies({}).items.empty());
 }
 
@@ -347,7 +339,8 @@ TEST_F(StoreTest, ListingWalksEveryOneOf2500StudiesExactlyOnce) {
   EXPECT_EQ(pages, 25);
   ASSERT_EQ(seen.size(), 2500u);
   std::set<std::string> ids;
-  for (const auto& s : seen) ids.insert(s.id);
+  for (const auto& s : seen)
+    ids.insert(s.id);
   EXPECT_EQ(ids, submitted);
   for (std::size_t i = 1; i < seen.size(); ++i) {
     const auto& a = seen[i - 1];
@@ -374,15 +367,15 @@ TEST_F(StoreTest, ListingFiltersByStateAndName) {
     ListQuery q;
     q.filter = filter;
     std::vector<std::string> out;
-    for (const auto& s : store().list_studies(q).items) out.push_back(s.id);
+    for (const auto& s : store().list_studies(q).items)
+      out.push_back(s.id);
     return out;
   };
   EXPECT_EQ(ids("state=RUNNING"), (std::vector{running.study_id, queued.study_id}));
   EXPECT_EQ(ids("state=CANCELLED"), (std::vector{cancelled.study_id}));
   EXPECT_EQ(ids("state=QUEUED"), (std::vector{newer.study_id}));
   EXPECT_EQ(ids("name=\"sweep two\""), (std::vector{running.study_id}));
-  EXPECT_EQ(ids("name=alpha"),
-            (std::vector{newer.study_id, cancelled.study_id, queued.study_id}));
+  EXPECT_EQ(ids("name=alpha"), (std::vector{newer.study_id, cancelled.study_id, queued.study_id}));
   EXPECT_EQ(ids(" name=alpha  AND state=RUNNING "), (std::vector{queued.study_id}));
   EXPECT_TRUE(ids("state=FAILED").empty());
 
@@ -394,7 +387,8 @@ TEST_F(StoreTest, ListingFiltersByStateAndName) {
   for (int pages = 0;; ++pages) {
     ASSERT_LT(pages, 10) << "the listing does not end";
     const auto page = store().list_studies(q);
-    for (const auto& s : page.items) walked.push_back(s.id);
+    for (const auto& s : page.items)
+      walked.push_back(s.id);
     if (page.next_page_token.empty()) break;
     q.page_token = page.next_page_token;
   }
@@ -430,12 +424,12 @@ TEST_F(StoreTest, BadFiltersAndTokensAreRefusedNamingThem) {
             std::string::npos);
   ListQuery negative;
   negative.page_size = -1;
-  EXPECT_NE(refusal([&] { store().list_studies(negative); }).find("page_size"),
-            std::string::npos);
+  EXPECT_NE(refusal([&] { store().list_studies(negative); }).find("page_size"), std::string::npos);
 }
 
 TEST_F(StoreTest, PageSizeDefaultsTo50AndIsCappedAt1000) {
-  for (int i = 0; i < 1001; ++i) store().submit_study(make_study("s", 1, 20'000 + i), i);
+  for (int i = 0; i < 1001; ++i)
+    store().submit_study(make_study("s", 1, 20'000 + i), i);
   EXPECT_EQ(store().list_studies({}).items.size(), 50u);
   ListQuery big;
   big.page_size = 5000;
@@ -455,7 +449,8 @@ TEST_F(StoreTest, ListRunsPagesInOrdinalOrderAndFilters) {
   for (int pages = 0;; ++pages) {
     ASSERT_LT(pages, 10) << "the listing does not end";
     const auto page = store().list_runs(s.study_id, q);
-    for (const auto& r : page.items) walked.push_back(r.id);
+    for (const auto& r : page.items)
+      walked.push_back(r.id);
     if (page.next_page_token.empty()) break;
     if (first_token.empty()) first_token = page.next_page_token;
     q.page_token = page.next_page_token;
@@ -553,12 +548,12 @@ TEST_F(StoreTest, ArtifactsAreReplacedByKind) {
   ASSERT_EQ(all.size(), 2u);
   EXPECT_EQ(all[0].kind, "archive");
   EXPECT_EQ(all[1].kind, "checkpoint");
-  EXPECT_NE(refusal([&] { store().put_artifact(run, "archive", "/a", 1, "abc", 1); })
-                .find("sha256"),
-            std::string::npos);
-  EXPECT_NE(refusal([&] { store().put_artifact(run, "archive", "/a", -1, sha('1'), 1); })
-                .find("size"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal([&] { store().put_artifact(run, "archive", "/a", 1, "abc", 1); }).find("sha256"),
+      std::string::npos);
+  EXPECT_NE(
+      refusal([&] { store().put_artifact(run, "archive", "/a", -1, sha('1'), 1); }).find("size"),
+      std::string::npos);
 }
 
 TEST_F(StoreTest, ReappendedStepsAreReplacedNotDuplicatedAndTheSeriesIsByStep) {
@@ -667,16 +662,19 @@ TEST_F(StoreTest, PerformanceWith10000StoredRuns) {
   };
   const auto t0 = Clock::now();
   const auto big = store().submit_study(make_study("big", 5000, 1'000'000), 1);
-  for (int i = 0; i < 50; ++i) store().submit_study(make_study("s", 100, 2'000'000 + 100 * i), 2 + i);
+  for (int i = 0; i < 50; ++i)
+    store().submit_study(make_study("s", 100, 2'000'000 + 100 * i), 2 + i);
   const double submit_ms = ms(Clock::now() - t0);
   ASSERT_EQ(store().count_runs_by_state().total(), 10'000);
-  for (int i = 0; i < 200; ++i) store().claim_run("w", 60'000, 100);
+  for (int i = 0; i < 200; ++i)
+    store().claim_run("w", 60'000, 100);
 
   constexpr int kReps = 200;
   const auto time = [&](auto&& f) {
     f();  // warm: prepare the statements
     const auto start = Clock::now();
-    for (int i = 0; i < kReps; ++i) f();
+    for (int i = 0; i < kReps; ++i)
+      f();
     return ms(Clock::now() - start) / kReps;
   };
   const double list_ms = time([&] { ASSERT_EQ(store().list_studies({}).items.size(), 50u); });
