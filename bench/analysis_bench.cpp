@@ -133,7 +133,7 @@ void BM_ProtocolMetricsShare(benchmark::State& state) {
   // The same if a row were taken every step (the worst case).
   state.counters["share_if_row_every_step_pct"] = 100.0 * (metrics + row) / step;
 }
-BENCHMARK(BM_ProtocolMetricsShare)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ProtocolMetricsShare)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProtocolMetricsShare)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -28,10 +28,14 @@ json numbers(const std::vector<double>& v) {
 }
 
 json stress_json(const StressState& s) {
-  return {{"xx", number(s.xx)}, {"yy", number(s.yy)},
-          {"xy", number(s.xy)}, {"yx", number(s.yx)},
-          {"p", number(s.p)},   {"q", number(s.q)},
-          {"q_over_p", number(s.q_over_p())}, {"major_angle", number(s.major_angle)}};
+  return {{"xx", number(s.xx)},
+          {"yy", number(s.yy)},
+          {"xy", number(s.xy)},
+          {"yx", number(s.yx)},
+          {"p", number(s.p)},
+          {"q", number(s.q)},
+          {"q_over_p", number(s.q_over_p())},
+          {"major_angle", number(s.major_angle)}};
 }
 
 json fabric_json(const Anisotropies& moments, const Anisotropies& least_squares, FitMethod fit,

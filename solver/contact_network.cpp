@@ -12,8 +12,7 @@ void NetworkOptions::validate() const {
                                 std::to_string(force_threshold) + " must be finite and >= 0");
 }
 
-void build_contact_network(const Frame& frame, const NetworkOptions& options,
-                           ContactNetwork& out) {
+void build_contact_network(const Frame& frame, const NetworkOptions& options, ContactNetwork& out) {
   options.validate();
   const double threshold = options.force_threshold;
   const std::size_t n = frame.grains();

@@ -47,16 +47,16 @@ struct ContactPair {
 struct ContactNetwork {
   std::vector<ContactPair> pairs;  // grain-grain and grain-wall, in frame order
   std::vector<VirtualContact> virtuals;
-  std::vector<std::int32_t> active;  // per grain: its active contacts, walls and glue included
-  std::vector<std::int32_t> z;       // per grain: z_i (0 for a floating grain)
+  std::vector<std::int32_t> active;    // per grain: its active contacts, walls and glue included
+  std::vector<std::int32_t> z;         // per grain: z_i (0 for a floating grain)
   std::vector<std::uint8_t> floating;  // per grain
   int grains = 0;
   int floating_grains = 0;
-  int active_points = 0;        // contact points with fn > threshold (diagnostic)
-  int active_branches = 0;      // active grain-grain pairs (the fabric's branches)
+  int active_points = 0;         // contact points with fn > threshold (diagnostic)
+  int active_branches = 0;       // active grain-grain pairs (the fabric's branches)
   int active_wall_contacts = 0;  // active grain-wall pairs and glue bonds
-  int carrying_pairs = 0;       // Nc
-  double coordination = 0.0;    // Z (0 when every grain floats)
+  int carrying_pairs = 0;        // Nc
+  double coordination = 0.0;     // Z (0 when every grain floats)
   double floating_fraction() const { return grains > 0 ? double(floating_grains) / grains : 0.0; }
 
   std::vector<Vec2> scratch;  // reused by build_contact_network
@@ -64,8 +64,7 @@ struct ContactNetwork {
 
 // Builds the network of `frame` into `out`, reusing its storage. The points of one pair must be
 // adjacent in frame.contacts (the Frame convention).
-void build_contact_network(const Frame& frame, const NetworkOptions& options,
-                           ContactNetwork& out);
+void build_contact_network(const Frame& frame, const NetworkOptions& options, ContactNetwork& out);
 
 struct ClassConnectivity {
   int grains = 0, floating = 0;

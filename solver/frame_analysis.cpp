@@ -34,7 +34,8 @@ ShapeClassBins bins_for(const AnalysisOptions& o, double largest) {
 // The analysis proper, with the classes fixed by the caller and the frame's branches and grain
 // orientations also added to the window's pooled sums when given.
 FrameAnalysis analyze(const Frame& frame, const AnalysisOptions& o, const ShapeClassBins& bins,
-                      Workspace& ws, FabricAccumulator* pooled, OrientationSums* pooled_orientation) {
+                      Workspace& ws, FabricAccumulator* pooled,
+                      OrientationSums* pooled_orientation) {
   frame.validate();
   FrameAnalysis a;
   a.step = frame.step;
@@ -207,8 +208,9 @@ WindowAnalysis analyze_window(std::span<const Frame> frames, const AnalysisOptio
     if (st.kind == ScalarKind::Plain) {
       st.mean /= n;
     } else {
-      st.mean = std::isfinite(c[i]) && std::isfinite(s[i]) ? axial_angle(c[i], s[i])
-                                                         : std::numeric_limits<double>::quiet_NaN();
+      st.mean = std::isfinite(c[i]) && std::isfinite(s[i])
+                    ? axial_angle(c[i], s[i])
+                    : std::numeric_limits<double>::quiet_NaN();
     }
   }
   for (const FrameAnalysis& a : w.per_frame) {

@@ -89,9 +89,9 @@ void grain_moments(const Frame& frame, const std::vector<VirtualContact>& virtua
     const Vec2& xa = frame.position[c.a];
     // The point relative to a: the branch of a wall contact is exactly that; for two grains
     // the point's minimum image (it may have been stored on either side of the boundary).
-    const Vec2 ra = c.with_wall() ? c.branch
-                                  : Vec2(frame_min_image(frame, c.point.x() - xa.x()),
-                                         c.point.y() - xa.y());
+    const Vec2 ra = c.with_wall()
+                        ? c.branch
+                        : Vec2(frame_min_image(frame, c.point.x() - xa.x()), c.point.y() - xa.y());
     // a receives -f at x_c: - (-f) (x) r_a.
     out[c.a].add_outer(f, ra);
     if (!c.with_wall()) {

@@ -22,12 +22,12 @@ struct OrientationSums {
 };
 
 struct GrainOrientation {
-  int grains = 0;                 // elongated grains
+  int grains = 0;                          // elongated grains
   double txx = 0.0, txy = 0.0, tyy = 0.0;  // T
-  double mean_angle = 0.0;        // phi_u, radians in [0, pi)
-  double order = 0.0;             // S
-  double mean_inclination = 0.0;  // <|phi'|>, radians in [0, pi/2]
-  std::vector<double> distribution;  // P(phi)
+  double mean_angle = 0.0;                 // phi_u, radians in [0, pi)
+  double order = 0.0;                      // S
+  double mean_inclination = 0.0;           // <|phi'|>, radians in [0, pi/2]
+  std::vector<double> distribution;        // P(phi)
 };
 
 // Adds the elongated grains of `frame` whose class (by `lambda_low <= lambda < lambda_high`)

@@ -276,7 +276,19 @@ void World::advance_positions(double fraction) {
     if (bodies_.absorbed[b]) continue;
     Vec2& p = bodies_.position[b];
     p += h * bodies_.velocity[b];
-    p.x() = period_.wrap(p.x());
+    const double unwrapped = p.x();
+    p.x() = period_.wrap(unwrapped);
+    // While the period changes, the image of a body k periods away moves at its velocity plus
+    // k dL/dt (set_period_rate). A body wrapped by k periods becomes that image, so it takes
+    // the image's velocity (as in Lees-Edwards boundary conditions); otherwise its velocity
+    // would jump by dL/dt relative to its new neighbours, and a body wrapped at mid-step and
+    // back at the end of the step (two different lengths) would stay stuck on the seam while
+    // its velocity said it moved (found by tests/stability: overlaps growing to 0.1 dmin in
+    // the barostat compression). Walls and imposed axes keep their imposed velocity.
+    if (period_rate_ != 0.0 && p.x() != unwrapped && !bodies_.has_wall[b] &&
+        bodies_.mode[b][kX] == DofMode::Free)
+      bodies_.velocity[b].x() +=
+          std::nearbyint((p.x() - unwrapped) / period_.length) * period_rate_;
     bodies_.angle[b] += h * bodies_.angular_velocity[b];
   }
 }
@@ -302,9 +314,13 @@ StepReport World::step() {
   // the configuration it is computed at, and linear and angular momentum are conserved.
   const double period_start = period_.length;
   if (period_rate_ != 0.0) {
+    // Checked at the end of the step, before anything moves: the mid-step length lies between
+    // the two, and a length reaching 0 only at the end would leave the world silently
+    // non-periodic (length 0) with the step taken.
+    const double period_end = period_start + dt * period_rate_;
+    if (!(period_end > 0.0))
+      refuse("period length", period_end, "must stay > 0 under the period rate");
     period_.length = period_start + (1.0 - settings_.theta) * dt * period_rate_;
-    if (!(period_.length > 0.0))
-      refuse("period length", period_.length, "must stay > 0 under the period rate");
   }
   advance_positions(1.0 - settings_.theta);
   refresh_contactor_poses();

@@ -6,6 +6,8 @@ target_link_libraries(granular_worker_lib PUBLIC
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(granular_worker_lib PRIVATE ${GRANULAR_WARNINGS})
 
-add_executable(granular-worker main.cpp demo_command.cpp run_command.cpp serve_command.cpp)
-target_link_libraries(granular-worker PRIVATE granular_worker_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(granular-worker main.cpp analyze_command.cpp demo_command.cpp run_command.cpp
+                               serve_command.cpp)
+target_link_libraries(granular-worker PRIVATE granular_worker_lib granular_analysis_json CLI11::CLI11
+                                              nlohmann_json::nlohmann_json)
 target_compile_options(granular-worker PRIVATE ${GRANULAR_WARNINGS})

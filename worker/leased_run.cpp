@@ -87,9 +87,12 @@ class Reporter {
   bool lease_lost() const { return lease_lost_; }
 
  private:
+  // A cancelled run comes back with lease_ok false too: the store has ended it already.
   void take(const v1::HeartbeatResponse& reply) {
-    if (!reply.lease_ok()) lease_lost_ = true;
-    if (reply.cancel()) cancelled_ = true;
+    if (reply.cancel())
+      cancelled_ = true;
+    else if (!reply.lease_ok())
+      lease_lost_ = true;
   }
 
   void loop() {

@@ -9,6 +9,7 @@
 #include <exception>
 #include <iostream>
 
+#include "worker/analyze_command.hpp"
 #include "worker/demo_command.hpp"
 #include "worker/run_command.hpp"
 #include "worker/serve_command.hpp"
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   spdlog::cfg::load_env_levels();
   CLI::App app{"granular-worker: contact-dynamics engine runner"};
   app.require_subcommand(1);
+  granular::register_analyze_command(app);
   granular::register_demo_command(app);
   granular::register_run_command(app);
   granular::register_serve_command(app);

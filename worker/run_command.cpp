@@ -187,6 +187,8 @@ int run_study(const RunArgs& a) {
       json summary = run_summary(p, hash, *run);
       summary["series_csv"] = csv.string();
       write_atomically(done, [&](std::ostream& o) { o << summary.dump(2) << '\n'; });
+      // The final state, for `granular-worker analyze`; never resumed from.
+      write_atomically(dir / (name + ".final"), [&](std::ostream& o) { run->save_checkpoint(o); });
       fs::remove(chk);
       results.push_back(summary);
     } catch (const std::invalid_argument& e) {

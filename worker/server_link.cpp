@@ -18,6 +18,10 @@ using namespace std::chrono_literals;
 constexpr std::size_t kChunkBytes = 1 << 20;  // the proto's limit per chunk
 constexpr auto kCallDeadline = 30s;
 constexpr auto kTransferDeadline = 10min;
+// While the server is away a call is retried at least this often, each time with a fresh
+// connection attempt (gRPC's own reconnect backoff grows to minutes): a restarted server renews
+// the leases of the runs in flight for one lease, and the workers must be back within it.
+constexpr auto kMaxRetryPause = 1s;
 
 std::unique_ptr<grpc::ClientContext> context(std::chrono::seconds deadline) {
   auto ctx = std::make_unique<grpc::ClientContext>();
@@ -65,7 +69,8 @@ grpc::Status ServerLink::with_retry(const char* name, Call&& call) {
       warned = true;
     }
     std::this_thread::sleep_for(pause);
-    pause = std::min<std::chrono::milliseconds>(pause * 2, 5s);
+    grpc::experimental::ChannelResetConnectionBackoff(channel_.get());
+    pause = std::min<std::chrono::milliseconds>(pause * 2, kMaxRetryPause);
   }
 }
 

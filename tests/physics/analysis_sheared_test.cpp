@@ -37,8 +37,8 @@ RunParams params() {
 constexpr std::int64_t kCompressSteps = 6000;
 
 struct Sheared {
-  std::vector<Frame> frames;                       // one per series row
-  std::vector<StressState> engine_stress;          // contact_stress of the world at each
+  std::vector<Frame> frames;                      // one per series row
+  std::vector<StressState> engine_stress;         // contact_stress of the world at each
   std::vector<Connectivity> engine_connectivity;  // connectivity() of the world at each
 };
 
@@ -104,8 +104,8 @@ void stress_is_the_engines(const Frame& f, const StressState& e) {
   EXPECT_NEAR(p.yy, e.yy, tol);
   EXPECT_NEAR(p.xy, e.xy, tol);
   EXPECT_NEAR(p.yx, e.yx, tol);
-  std::printf("q/p %.4f, p %.4f, sigma_yy %.4f, sigma_xy %.4f, sigma_yx %.4f\n", e.q_over_p(),
-              e.p, e.yy, e.xy, e.yx);
+  std::printf("q/p %.4f, p %.4f, sigma_yy %.4f, sigma_xy %.4f, sigma_yx %.4f\n", e.q_over_p(), e.p,
+              e.yy, e.xy, e.yx);
 }
 
 void classes_add_up() {

@@ -157,8 +157,8 @@ TEST(AnalysisFabric, KnownAnisotropiesAreRecoveredByBothMethods) {
     }
   }
   const double truth[10] = {m.a_b, 0.0, m.a_fn, 0.0, m.a_ft, 0.0, m.a_l, 0.0, m.f, m.l};
-  const char* names[10] = {"a_B",  "theta_B", "a_fn", "theta_fn", "a_ft",
-                           "theta_ft", "a_l", "theta_l", "<f>", "<l>"};
+  const char* names[10] = {"a_B",      "theta_B", "a_fn",    "theta_fn", "a_ft",
+                           "theta_ft", "a_l",     "theta_l", "<f>",      "<l>"};
   // The bins add a deterministic bias of about a (pi/bins)^2 / 6 to the least-squares
   // anisotropies (docs/analysis.md), negligible here against the noise; it is allowed for.
   const double bin_bias = (kPi / 36) * (kPi / 36) / 6.0;
@@ -166,8 +166,7 @@ TEST(AnalysisFabric, KnownAnisotropiesAreRecoveredByBothMethods) {
     for (int q = 0; q < 10; ++q) {
       SCOPED_TRACE(std::string(method == 0 ? "moments " : "least squares ") + names[q]);
       const double mean = stats[method][q].sum / replicates;
-      const double var =
-          (stats[method][q].sum2 - replicates * mean * mean) / (replicates - 1.0);
+      const double var = (stats[method][q].sum2 - replicates * mean * mean) / (replicates - 1.0);
       const double se = std::sqrt(std::max(var, 0.0) / replicates);
       const double bias = method == 1 ? bin_bias * std::abs(truth[q]) : 0.0;
       EXPECT_NEAR(mean, truth[q], 5.0 * se + bias);
@@ -234,11 +233,12 @@ TEST(AnalysisFabric, MomentsAreExactAndBinsAgreeWithinTheirBias) {
     // P_B: the bin average of cos 2 theta is cos 2 theta_k sin(delta)/delta, exactly.
     EXPECT_NEAR(ls.branch.a, m.a_b * std::sin(delta) / delta, 2e-4);
     EXPECT_NEAR(ls.branch.theta, m.theta_b, 2e-4);
-    std::printf("bins %d: a_B %.6f (moments %.6f), a_fn %.6f (%.6f), a_ft %.6f (%.6f), "
-                "a_l %.6f (%.6f); bound a (pi/bins)^2/6 (1 + a_B) = %.2e a\n",
-                bins, ls.branch.a, mo.branch.a, ls.radial_force.a, mo.radial_force.a,
-                ls.orthoradial_force.a, mo.orthoradial_force.a, ls.length.a, mo.length.a,
-                bias * (1.0 + m.a_b));
+    std::printf(
+        "bins %d: a_B %.6f (moments %.6f), a_fn %.6f (%.6f), a_ft %.6f (%.6f), "
+        "a_l %.6f (%.6f); bound a (pi/bins)^2/6 (1 + a_B) = %.2e a\n",
+        bins, ls.branch.a, mo.branch.a, ls.radial_force.a, mo.radial_force.a,
+        ls.orthoradial_force.a, mo.orthoradial_force.a, ls.length.a, mo.length.a,
+        bias * (1.0 + m.a_b));
     // The conditional means: the bin bias, with the weight of P_B across the bin.
     const double tol = bias * (1.0 + m.a_b);
     EXPECT_NEAR(ls.radial_force.a, m.a_fn, tol * m.a_fn + 2e-4);

@@ -198,7 +198,7 @@ TEST(AnalysisFrame, ShapeClassEdges) {
   EXPECT_EQ(b.of(1.999), 0);
   EXPECT_EQ(b.of(2.0), 1);
   EXPECT_EQ(b.of(4.0), 3);
-  EXPECT_EQ(b.of(5.0), 3);  // the last class is closed: [4, 5]
+  EXPECT_EQ(b.of(5.0), 3);                              // the last class is closed: [4, 5]
   EXPECT_EQ(shape_class_bins(1.0, 0.0, 4.5).count, 4);  // up to the largest lambda
   EXPECT_EQ(shape_class_bins(1.0, 0.0, 1.0).count, 1);  // disks only
   EXPECT_EQ(shape_class_bins(0.5, 3.0, 1.0).count, 4);
@@ -275,8 +275,7 @@ TEST(AnalysisFrame, WindowMeansAndSpreads) {
   // Refusals: an empty window, and frames of different samples.
   EXPECT_NE(testing::refusal([] { analyze_window({}, {}); }).find("0 frames"), std::string::npos);
   const Frame mixed[2] = {f1, r1};
-  EXPECT_NE(testing::refusal([&] { analyze_window(mixed, {}); }).find("grains"),
-            std::string::npos);
+  EXPECT_NE(testing::refusal([&] { analyze_window(mixed, {}); }).find("grains"), std::string::npos);
 }
 
 TEST(AnalysisFrame, OptionsAreValidated) {
