@@ -1,6 +1,7 @@
 // granular-worker: runs the contact-dynamics engine. Sub-commands are registered by their own
 // files: `run` runs a study without a server, `serve` runs the runs a granular-server hands
-// out, `demo` runs the engine's built-in box scene.
+// out, `analyze` computes the microstructure of a run's stored state, `demo` runs the engine's
+// built-in box scene.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
