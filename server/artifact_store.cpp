@@ -79,7 +79,8 @@ void ArtifactStore::Upload::write(std::string_view bytes) {
   hash_.update(bytes);
 }
 
-fs::path ArtifactStore::Upload::commit() {
+void ArtifactStore::Upload::seal() {
+  if (sealed_) return;
   if (written_ != size_)
     throw std::invalid_argument("received " + std::to_string(written_) + " bytes of the announced " +
                                 std::to_string(size_));
@@ -90,6 +91,11 @@ fs::path ArtifactStore::Upload::commit() {
   out_.close();
   if (!out_) throw std::runtime_error("close failed: " + temp_.string());
   sync_file(temp_);
+  sealed_ = true;
+}
+
+fs::path ArtifactStore::Upload::commit() {
+  seal();
   fs::rename(temp_, final_);
   committed_ = true;
   return final_;

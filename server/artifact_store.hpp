@@ -32,8 +32,10 @@ class ArtifactStore {
     ~Upload();  // an upload not committed leaves nothing behind
     // Throws std::invalid_argument when more bytes arrive than announced.
     void write(std::string_view bytes);
-    // Checks size and digest (std::invalid_argument naming the mismatch), then moves the file
-    // into place. Returns the final path.
+    // Checks size and digest (std::invalid_argument naming the mismatch) and flushes the file
+    // to disk; the previous version is still in place.
+    void seal();
+    // Moves the file into place, sealing it first if need be. Returns the final path.
     std::filesystem::path commit();
 
    private:
@@ -42,7 +44,7 @@ class ArtifactStore {
     std::string sha256_;
     std::ofstream out_;
     Sha256 hash_;
-    bool committed_ = false;
+    bool sealed_ = false, committed_ = false;
   };
 
   std::unique_ptr<Upload> begin(const std::string& run_id, const std::string& kind,

@@ -163,9 +163,10 @@ grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*,
                                   : "filter",
                               e.what());
     }
-    // The list shows summaries; the study itself is one GetStudy away.
-    for (const db::StudySummary& s : page.items)
-      *resp->add_studies() = to_proto(s, "");
+    for (const db::StudySummary& s : page.items) {
+      const auto study = store_.get_study(s.id);
+      *resp->add_studies() = to_proto(s, study ? study->study_json : "");
+    }
     resp->set_next_page_token(page.next_page_token);
     return grpc::Status::OK;
   } catch (...) {

@@ -177,15 +177,18 @@ grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext*,
         return invalid_argument("data", e.what());
       }
     }
-    std::filesystem::path path;
     try {
-      path = upload->commit();
+      upload->seal();
     } catch (const std::invalid_argument& e) {
       return invalid_argument("data", e.what());
     }
-    // The lease may have moved on while the bytes travelled: record only if still held, so a
-    // worker that lost its run cannot replace the new owner's checkpoint.
+    // The lease may have moved on while the bytes travelled: the file replaces the previous
+    // version only if the lease is still held, so a worker that lost its run cannot replace the
+    // new owner's checkpoint or archive (a refused upload leaves nothing behind). One upload at
+    // a time between the check and the record, so the file in place is always the one recorded.
+    std::lock_guard lock(commit_mutex_);
     if (auto s = check_lease(h.run_id(), h.worker_id()); !s.ok()) return s;
+    const std::filesystem::path path = upload->commit();
     store_.put_artifact(h.run_id(), h.kind(), path.string(), h.size(), h.sha256(), now_ms());
     resp->set_size(h.size());
     resp->set_sha256(h.sha256());

@@ -5,6 +5,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <mutex>
 
 #include "db/store.hpp"
 #include "granular/v1/service.grpc.pb.h"
@@ -50,6 +51,7 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
   ArtifactStore& artifacts_;
   ProgressBoard& board_;
   LeaseSettings lease_;
+  std::mutex commit_mutex_;  // an upload's final lease check, file move and record
 };
 
 }  // namespace granular::server

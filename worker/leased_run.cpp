@@ -38,9 +38,8 @@ RunParams params_of(const v1::RunAssignment& a) {
 // Sends what the simulation produces, off the simulation thread.
 class Reporter {
  public:
-  Reporter(ServerLink& link, std::string run_id, const LeasedRunOptions& options,
-           const std::atomic<bool>& stop)
-      : link_(link), run_id_(std::move(run_id)), options_(options), stop_(stop) {
+  Reporter(ServerLink& link, std::string run_id, const LeasedRunOptions& options)
+      : link_(link), run_id_(std::move(run_id)), options_(options) {
     thread_ = std::thread([this] { loop(); });
   }
   ~Reporter() { abandon(); }
@@ -139,9 +138,11 @@ class Reporter {
       rows_.insert(rows_.begin(), std::make_move_iterator(rows.begin()),
                    std::make_move_iterator(rows.end()));
       if (uploads_.empty()) uploads_ = std::move(uploads);
-      if (lease_lost_ || stop_) {
+      // A worker asked to stop still sends its rows: drain() delivers them before the
+      // hand-back, and the run resumes after the last one (dropped rows would be a gap).
+      if (lease_lost_) {
         rows_.clear();
-        if (lease_lost_) return;
+        return;
       }
       if (draining_ && rows_.empty() && uploads_.empty()) return;
     }
@@ -150,7 +151,6 @@ class Reporter {
   ServerLink& link_;
   const std::string run_id_;
   const LeasedRunOptions options_;
-  const std::atomic<bool>& stop_;
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<v1::MetricRow> rows_;
@@ -189,7 +189,7 @@ class LeasedRun {
   LeasedRun(ServerLink& link, const v1::RunAssignment& a, const LeasedRunOptions& options,
             const std::atomic<bool>& stop)
       : link_(link), a_(a), stop_(stop), dir_(options.work_dir / a.run_id()),
-        reporter_(link, a.run_id(), options, stop) {
+        reporter_(link, a.run_id(), options) {
     fs::create_directories(dir_);
     progress_.set_run_id(a.run_id());
     progress_.set_name(a.name());

@@ -1,10 +1,12 @@
 #include "worker/server_link.hpp"
 
+#include <grpcpp/generic/generic_stub.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <future>
 #include <thread>
 
 #include "proto/sha256.hpp"
@@ -18,10 +20,9 @@ using namespace std::chrono_literals;
 constexpr std::size_t kChunkBytes = 1 << 20;  // the proto's limit per chunk
 constexpr auto kCallDeadline = 30s;
 constexpr auto kTransferDeadline = 10min;
-// While the server is away a call is retried at least this often, each time with a fresh
-// connection attempt (gRPC's own reconnect backoff grows to minutes): a restarted server renews
-// the leases of the runs in flight for one lease, and the workers must be back within it.
-constexpr auto kMaxRetryPause = 1s;
+// The longest pause between retries: `stop` is seen at least this often, and a worker is back at
+// most this long after its server.
+constexpr auto kMaxRetryPause = 2s;
 
 std::unique_ptr<grpc::ClientContext> context(std::chrono::seconds deadline) {
   auto ctx = std::make_unique<grpc::ClientContext>();
@@ -68,10 +69,30 @@ grpc::Status ServerLink::with_retry(const char* name, Call&& call) {
                    status.error_message());
       warned = true;
     }
-    std::this_thread::sleep_for(pause);
-    grpc::experimental::ChannelResetConnectionBackoff(channel_.get());
+    // The pause is spent getting the channel connected again, so the retry finds it ready.
+    const auto retry_at = std::chrono::steady_clock::now() + pause;
+    await_server(pause);
+    std::this_thread::sleep_until(retry_at);
     pause = std::min<std::chrono::milliseconds>(pause * 2, kMaxRetryPause);
   }
+}
+
+// A fail-fast call on a channel in TRANSIENT_FAILURE neither waits nor makes the channel try to
+// reconnect, and gRPC's own reconnect backoff grows to minutes: a worker would come back long
+// after a restarted server, which renews the leases of the runs in flight for one lease only.
+// A wait-for-ready call does make the channel connect, and returns as soon as it has; the
+// health check is the cheapest such call (its answer does not matter, UNIMPLEMENTED included).
+void ServerLink::await_server(std::chrono::milliseconds max_wait) {
+  grpc::GenericStub generic(channel_);
+  grpc::ClientContext ctx;
+  ctx.set_wait_for_ready(true);
+  ctx.set_deadline(std::chrono::system_clock::now() + max_wait);
+  grpc::Slice empty(std::string{});
+  grpc::ByteBuffer request(&empty, 1), response;
+  std::promise<void> done;
+  generic.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                    [&done](const grpc::Status&) { done.set_value(); });
+  done.get_future().wait();
 }
 
 void ServerLink::check(const char* name, const grpc::Status& status) {

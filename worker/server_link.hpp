@@ -10,6 +10,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -67,6 +68,8 @@ class ServerLink {
   template <class Call>
   grpc::Status with_retry(const char* name, Call&& call);
   void check(const char* name, const grpc::Status& status);
+  // Waits until the server is reachable again, at most `max_wait`.
+  void await_server(std::chrono::milliseconds max_wait);
 
   std::string address_;
   std::string worker_id_;

@@ -1,0 +1,178 @@
+// The whole service on 127.0.0.1: granular-server, two `granular-worker serve` processes and the
+// granular CLI, with a real SQLite store and real HDF5 archives in a temporary folder.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/integration/support/harness.hpp"
+
+namespace granular::integration {
+namespace {
+
+using json = nlohmann::json;
+
+bool finite_positive(const json& v) {
+  return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0.0;
+}
+
+// True when the HDF5 file opens and has the group or dataset `path`.
+bool h5_has(const fs::path& file, const char* path) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return false;
+  bool ok = true;
+  // Each level in turn: H5Lexists needs the parents to exist.
+  std::string at;
+  std::istringstream parts(std::string(path).substr(1));
+  for (std::string part; ok && std::getline(parts, part, '/');) {
+    at += "/" + part;
+    ok = H5Lexists(f, at.c_str(), H5P_DEFAULT) > 0;
+  }
+  H5Fclose(f);
+  return ok;
+}
+
+class EndToEndTest : public ServiceTest {};
+
+TEST_F(EndToEndTest, TinyStudyRunsThroughTheCli) {
+  ASSERT_NO_FATAL_FAILURE(start_server());
+  start_worker("w1");
+  start_worker("w2");
+  const fs::path file = write_study("tiny", tiny_study("tiny"));
+
+  const CliResult submitted = cli({"submit", file.string(), "--json"});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const json response = json::parse(submitted.out);
+  const std::string study_id = response["study"]["id"];
+  ASSERT_EQ(response["runs"].size(), 2u) << submitted.out;
+  EXPECT_FALSE(response["existed"].get<bool>());
+
+  const CliResult watched = cli({"watch", study_id}, 300s);
+  EXPECT_EQ(watched.exit_code, 0) << watched.err;
+  EXPECT_NE(watched.err.find("SUCCEEDED"), std::string::npos) << watched.err;
+
+  const CliResult results = cli({"results", study_id, "--json"});
+  ASSERT_EQ(results.exit_code, 0) << results.err;
+  const json table = json::parse(results.out);
+  ASSERT_EQ(table["results"].size(), 2u) << results.out;
+  EXPECT_TRUE(table["pending"].empty()) << results.out;
+  std::vector<std::string> run_ids;
+  for (const json& r : table["results"]) {
+    run_ids.push_back(r["runId"]);
+    EXPECT_TRUE(finite_positive(r["qOverP"]["mean"])) << r.dump();
+    EXPECT_TRUE(finite_positive(r["p"]["mean"])) << r.dump();
+    const double nu = r["solidFraction"]["mean"];
+    EXPECT_GT(nu, 0.5) << r.dump();
+    EXPECT_LT(nu, 1.0) << r.dump();
+    EXPECT_GT(r["rows"].get<int>(), 0) << r.dump();
+  }
+  // The results come in study order: S = 0, then S = 0.5.
+  EXPECT_EQ(table["results"][0]["sizeSpan"].get<double>(), 0.0);
+  EXPECT_EQ(table["results"][1]["sizeSpan"].get<double>(), 0.5);
+
+  for (const std::string& run : run_ids) {
+    SCOPED_TRACE(run);
+    // Where the store says the archive is, under DATA/artifacts.
+    const auto recorded =
+        query_db(server().db_path(),
+                 "SELECT path FROM artifacts WHERE run_id = '" + run + "' AND kind = 'archive'");
+    ASSERT_EQ(recorded.size(), 1u);
+    const fs::path archive = recorded[0][0];
+    EXPECT_EQ(archive.string().rfind((server().data() / "artifacts" / run).string(), 0), 0u)
+        << archive;
+    ASSERT_TRUE(fs::exists(archive)) << archive;
+    EXPECT_TRUE(h5_has(archive, "/particles/grains")) << archive;
+
+    const CliResult fabric = cli({"query", run, "--what", "fabric"});
+    ASSERT_EQ(fabric.exit_code, 0) << fabric.err;
+    const json analysis = json::parse(fabric.out);
+    ASSERT_TRUE(analysis.contains("fabric")) << fabric.out;
+    const json& moments = analysis["fabric"]["moments"];
+    for (const char* key : {"branch", "radial_force", "orthoradial_force", "length"}) {
+      ASSERT_TRUE(moments.contains(key)) << key << " missing in " << moments.dump();
+      EXPECT_TRUE(moments[key]["a"].is_number()) << key << ": " << moments[key].dump();
+    }
+    // a_B from the last frame, in [0, 1] for a physical contact network.
+    const double a_b = moments["branch"]["a"];
+    EXPECT_GE(a_b, 0.0);
+    EXPECT_LE(a_b, 1.0);
+
+    const CliResult picture = cli({"picture", run});
+    ASSERT_EQ(picture.exit_code, 0) << picture.err;
+    EXPECT_TRUE(picture.out.rfind("<svg", 0) == 0 || picture.out.rfind("<?xml", 0) == 0)
+        << picture.out.substr(0, 200);
+    EXPECT_NE(picture.out.find("</svg>"), std::string::npos);
+
+    const CliResult series = cli({"series", run, "--csv"});
+    ASSERT_EQ(series.exit_code, 0) << series.err;
+    std::istringstream lines(series.out);
+    std::string header;
+    std::getline(lines, header);
+    EXPECT_EQ(header.rfind("step,strain", 0), 0u) << header;
+    int rows = 0;
+    double last_strain = -1.0;
+    for (std::string line; std::getline(lines, line);) {
+      ++rows;
+      const double strain = std::stod(line.substr(line.find(',') + 1));
+      EXPECT_GT(strain, last_strain) << line;
+      last_strain = strain;
+    }
+    // target 0.05 every 0.005: about ten rows.
+    EXPECT_GE(rows, 9) << series.out;
+    EXPECT_NEAR(last_strain, 0.05, 0.006);
+  }
+}
+
+// WatchStudy, read through the stub: progress events with growing strain, one final event at
+// the end, then the stream closes with OK.
+TEST_F(EndToEndTest, WatchStreamsGrowingProgressAndEndsWithAFinalEvent) {
+  ASSERT_NO_FATAL_FAILURE(start_server());
+  start_worker("w1");
+  const v1::SubmitStudyResponse submitted = submit(tiny_study("watched", "[0.0]", 0.1), "w-1");
+  ASSERT_EQ(submitted.runs_size(), 1);
+  const std::string run_id = submitted.runs(0).id();
+
+  auto stub = server().studies();
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + 300s);
+  v1::WatchStudyRequest req;
+  req.set_id(submitted.study().id());
+  auto reader = stub->WatchStudy(&ctx, req);
+  std::vector<v1::StudyEvent> events;
+  for (v1::StudyEvent e; reader->Read(&e);)
+    events.push_back(e);
+  const grpc::Status status = reader->Finish();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_GE(events.size(), 3u);
+
+  double last = -1.0;
+  bool shearing = false;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const v1::StudyEvent& e = events[i];
+    SCOPED_TRACE("event " + std::to_string(i) + ": " + e.ShortDebugString());
+    EXPECT_EQ(e.final(), i + 1 == events.size());
+    ASSERT_EQ(e.runs_size(), 1);
+    const v1::RunProgress& p = e.runs(0);
+    EXPECT_EQ(p.run_id(), run_id);
+    EXPECT_DOUBLE_EQ(p.target_strain(), 0.1);
+    EXPECT_GE(p.strain(), last);
+    last = p.strain();
+    if (p.phase() == "shearing" && p.strain() > 0.0 && p.strain() < 0.1) {
+      shearing = true;
+      EXPECT_EQ(p.worker(), "w1");
+      EXPECT_GT(p.steps_per_second(), 0.0);
+    }
+  }
+  EXPECT_TRUE(shearing) << "no event showed the run part-way through its shear";
+  const v1::StudyEvent& final = events.back();
+  EXPECT_EQ(final.study().state(), v1::RUN_STATE_SUCCEEDED);
+  EXPECT_EQ(final.runs(0).state(), v1::RUN_STATE_SUCCEEDED);
+  EXPECT_DOUBLE_EQ(final.runs(0).strain(), 0.1);
+  EXPECT_EQ(final.study().counts().succeeded(), 1);
+}
+
+}  // namespace
+}  // namespace granular::integration
