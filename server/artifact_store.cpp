@@ -82,8 +82,8 @@ void ArtifactStore::Upload::write(std::string_view bytes) {
 void ArtifactStore::Upload::seal() {
   if (sealed_) return;
   if (written_ != size_)
-    throw std::invalid_argument("received " + std::to_string(written_) + " bytes of the announced " +
-                                std::to_string(size_));
+    throw std::invalid_argument("received " + std::to_string(written_) +
+                                " bytes of the announced " + std::to_string(size_));
   const std::string digest = hash_.finish();
   if (digest != sha256_)
     throw std::invalid_argument("sha256 of the received bytes is " + digest + ", announced " +

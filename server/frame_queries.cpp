@@ -35,8 +35,8 @@ Selected select(const std::filesystem::path& path, const v1::FrameSelector& sel,
   } else {
     if (sel.index() < 0 || std::size_t(sel.index()) >= out.count)
       throw StudyError("frame.index", "frame.index " + std::to_string(sel.index()) +
-                                          " is outside the archive's " +
-                                          std::to_string(out.count) + " frames");
+                                          " is outside the archive's " + std::to_string(out.count) +
+                                          " frames");
     out.index = std::size_t(sel.index());
   }
   out.frame = reader.frame(out.index);
@@ -45,15 +45,14 @@ Selected select(const std::filesystem::path& path, const v1::FrameSelector& sel,
 
 }  // namespace
 
-std::filesystem::path archive_of(db::Store& store, const ArtifactStore&,
-                                 const db::RunRecord& run) {
+std::filesystem::path archive_of(db::Store& store, const ArtifactStore&, const db::RunRecord& run) {
   std::string id = run.id;
   // A reused result points at the run that computed it (one hop: that run computed its own).
   if (run.state == db::RunState::Succeeded && run.reused_from) id = *run.reused_from;
   const auto artifact = store.get_artifact(id, "archive");
   if (!artifact || !std::filesystem::exists(artifact->path))
-    throw db::NotFound("run " + run.id + " has no archive yet (state " +
-                       db::to_string(run.state) + ")");
+    throw db::NotFound("run " + run.id + " has no archive yet (state " + db::to_string(run.state) +
+                       ")");
   return artifact->path;
 }
 

@@ -28,11 +28,16 @@ v1::Study::ShapeCase shape_case(const std::string& text) {
 
 v1::RunState to_proto(db::RunState state) {
   switch (state) {
-    case db::RunState::Queued: return v1::RUN_STATE_QUEUED;
-    case db::RunState::Running: return v1::RUN_STATE_RUNNING;
-    case db::RunState::Succeeded: return v1::RUN_STATE_SUCCEEDED;
-    case db::RunState::Failed: return v1::RUN_STATE_FAILED;
-    case db::RunState::Cancelled: return v1::RUN_STATE_CANCELLED;
+    case db::RunState::Queued:
+      return v1::RUN_STATE_QUEUED;
+    case db::RunState::Running:
+      return v1::RUN_STATE_RUNNING;
+    case db::RunState::Succeeded:
+      return v1::RUN_STATE_SUCCEEDED;
+    case db::RunState::Failed:
+      return v1::RUN_STATE_FAILED;
+    case db::RunState::Cancelled:
+      return v1::RUN_STATE_CANCELLED;
   }
   return v1::RUN_STATE_UNSPECIFIED;
 }

@@ -15,8 +15,7 @@ namespace granular::server {
 namespace {
 
 template <class Detail>
-grpc::Status with_detail(grpc::StatusCode code, const std::string& message,
-                         const Detail& detail) {
+grpc::Status with_detail(grpc::StatusCode code, const std::string& message, const Detail& detail) {
   google::rpc::Status status;
   status.set_code(int(code));
   status.set_message(message);

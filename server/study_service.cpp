@@ -24,8 +24,7 @@ using namespace std::chrono_literals;
 // page_size as the list methods take it: negative refused, 0 the default, capped.
 int page_size(int requested, int fallback, int cap, const char* field) {
   if (requested < 0)
-    throw StudyError(field, std::string(field) + " " + std::to_string(requested) +
-                                " is negative");
+    throw StudyError(field, std::string(field) + " " + std::to_string(requested) + " is negative");
   if (requested == 0) return fallback;
   return std::min(requested, cap);
 }
@@ -39,17 +38,21 @@ double target_strain_of(const std::string& study_json) {
 }
 
 bool terminal(db::RunState s) {
-  return s == db::RunState::Succeeded || s == db::RunState::Failed ||
-         s == db::RunState::Cancelled;
+  return s == db::RunState::Succeeded || s == db::RunState::Failed || s == db::RunState::Cancelled;
 }
 
 const char* phase_of(db::RunState s) {
   switch (s) {
-    case db::RunState::Queued: return "queued";
-    case db::RunState::Running: return "running";
-    case db::RunState::Succeeded: return "done";
-    case db::RunState::Failed: return "failed";
-    case db::RunState::Cancelled: return "cancelled";
+    case db::RunState::Queued:
+      return "queued";
+    case db::RunState::Running:
+      return "running";
+    case db::RunState::Succeeded:
+      return "done";
+    case db::RunState::Failed:
+      return "failed";
+    case db::RunState::Cancelled:
+      return "cancelled";
   }
   return "";
 }
@@ -78,23 +81,23 @@ std::vector<db::RunRecord> StudyServiceImpl::all_runs(const std::string& study_i
   }
 }
 
-grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext*,
-                                           const v1::SubmitStudyRequest* req,
+grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext*, const v1::SubmitStudyRequest* req,
                                            v1::SubmitStudyResponse* resp) {
   try {
     if (req->request_id().size() > limits_.max_request_id_bytes)
-      return invalid_argument("request_id", "longer than " +
-                                                std::to_string(limits_.max_request_id_bytes) +
-                                                " bytes");
+      return invalid_argument(
+          "request_id", "longer than " + std::to_string(limits_.max_request_id_bytes) + " bytes");
     v1::Study study;
     switch (req->source_case()) {
-      case v1::SubmitStudyRequest::kStudy: study = req->study(); break;
+      case v1::SubmitStudyRequest::kStudy:
+        study = req->study();
+        break;
       case v1::SubmitStudyRequest::kStudyJson:
         if (req->study_json().size() > limits_.max_study_bytes)
-          return invalid_argument("study_json",
-                                  "the study is " + std::to_string(req->study_json().size()) +
-                                      " bytes, more than the limit of " +
-                                      std::to_string(limits_.max_study_bytes));
+          return invalid_argument("study_json", "the study is " +
+                                                    std::to_string(req->study_json().size()) +
+                                                    " bytes, more than the limit of " +
+                                                    std::to_string(limits_.max_study_bytes));
         try {
           study = parse_study_json(req->study_json());
         } catch (const StudyError& e) {
@@ -102,7 +105,8 @@ grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext*,
           return invalid_argument(e.field.empty() ? "study_json" : "study." + e.field, e.what());
         }
         break;
-      default: return invalid_argument("study", "a study (message or study_json) is required");
+      default:
+        return invalid_argument("study", "a study (message or study_json) is required");
     }
     std::vector<RunParams> runs;
     try {
@@ -116,8 +120,8 @@ grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext*,
     ns.study_json = study_to_json(with_defaults(study));
     ns.max_attempts = limits_.max_attempts;
     for (const RunParams& p : runs)
-      ns.runs.push_back({p.size_span, p.seed, run_name(p), canonical_run_hash(p),
-                         canonical_run_text(p)});
+      ns.runs.push_back(
+          {p.size_span, p.seed, run_name(p), canonical_run_hash(p), canonical_run_text(p)});
     const db::SubmitOutcome out = store_.submit_study(ns, now_ms());
     *resp->mutable_study() = study_record(out.study_id);
     const double target = resp->study().study().target_strain();
@@ -146,8 +150,7 @@ grpc::Status StudyServiceImpl::GetStudy(grpc::ServerContext*, const v1::GetStudy
   }
 }
 
-grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*,
-                                           const v1::ListStudiesRequest* req,
+grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*, const v1::ListStudiesRequest* req,
                                            v1::ListStudiesResponse* resp) {
   try {
     db::ListQuery q;
@@ -158,10 +161,9 @@ grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*,
     try {
       page = store_.list_studies(q);
     } catch (const std::invalid_argument& e) {
-      return invalid_argument(std::string(e.what()).find("token") != std::string::npos
-                                  ? "page_token"
-                                  : "filter",
-                              e.what());
+      return invalid_argument(
+          std::string(e.what()).find("token") != std::string::npos ? "page_token" : "filter",
+          e.what());
     }
     for (const db::StudySummary& s : page.items) {
       const auto study = store_.get_study(s.id);
@@ -174,14 +176,12 @@ grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*,
   }
 }
 
-grpc::Status StudyServiceImpl::CancelStudy(grpc::ServerContext*,
-                                           const v1::CancelStudyRequest* req,
+grpc::Status StudyServiceImpl::CancelStudy(grpc::ServerContext*, const v1::CancelStudyRequest* req,
                                            v1::StudyRecord* resp) {
   try {
     if (!store_.get_study(req->id())) return not_found("study", req->id());
     const int now_cancelled = store_.cancel_study(req->id(), now_ms());
-    spdlog::info("study {}: cancel requested ({} queued runs cancelled)", req->id(),
-                 now_cancelled);
+    spdlog::info("study {}: cancel requested ({} queued runs cancelled)", req->id(), now_cancelled);
     board_.touch();
     *resp = study_record(req->id());
     return grpc::Status::OK;
@@ -218,10 +218,9 @@ grpc::Status StudyServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRuns
     try {
       page = store_.list_runs(req->study_id(), q);
     } catch (const std::invalid_argument& e) {
-      return invalid_argument(std::string(e.what()).find("token") != std::string::npos
-                                  ? "page_token"
-                                  : "filter",
-                              e.what());
+      return invalid_argument(
+          std::string(e.what()).find("token") != std::string::npos ? "page_token" : "filter",
+          e.what());
     }
     const double target = target_strain_of(study->study_json);
     for (const db::RunRecord& r : page.items)
@@ -318,8 +317,8 @@ grpc::Status StudyServiceImpl::GetSeries(grpc::ServerContext*, const v1::GetSeri
         used = 0;
       }
       if (used != req->page_token().size() || from < 0)
-        return invalid_argument("page_token", "not a token of GetSeries: \"" +
-                                                  req->page_token() + "\"");
+        return invalid_argument("page_token",
+                                "not a token of GetSeries: \"" + req->page_token() + "\"");
     }
     // One row more than asked tells whether another page follows.
     std::vector<db::MetricRow> rows = store_.series(req->run_id(), from, size + 1);

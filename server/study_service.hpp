@@ -12,8 +12,8 @@
 namespace granular::server {
 
 struct ServiceLimits {
-  int max_attempts = 3;                  // per run, before it is failed
-  std::size_t max_study_bytes = 1 << 20; // the JSON text of one study
+  int max_attempts = 3;                   // per run, before it is failed
+  std::size_t max_study_bytes = 1 << 20;  // the JSON text of one study
   std::size_t max_request_id_bytes = 128;
 };
 

@@ -33,8 +33,8 @@ grpc::Status WorkerServiceImpl::check_lease(const std::string& run_id,
   if (!run) return not_found("run", run_id);
   if (run->state != db::RunState::Running || run->lease_owner.value_or("") != worker_id)
     return failed_precondition("LEASE", run_id,
-                               "worker " + worker_id + " does not hold the lease of run " +
-                                   run_id + " (state " + db::to_string(run->state) + ")");
+                               "worker " + worker_id + " does not hold the lease of run " + run_id +
+                                   " (state " + db::to_string(run->state) + ")");
   return grpc::Status::OK;
 }
 
@@ -46,8 +46,8 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext*,
     store_.register_worker(req->worker_id(), req->host(), req->slots(), now_ms());
     resp->set_lease_seconds(int(lease_.lease.count() / 1000));
     resp->set_heartbeat_seconds(std::max(1, int(lease_.heartbeat.count() / 1000)));
-    spdlog::info("worker {} on {} registered ({} slots, version {})", req->worker_id(),
-                 req->host(), req->slots(), req->software_version());
+    spdlog::info("worker {} on {} registered ({} slots, version {})", req->worker_id(), req->host(),
+                 req->slots(), req->software_version());
     return grpc::Status::OK;
   } catch (...) {
     return status_of_current();
@@ -159,8 +159,8 @@ grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext*,
     const v1::ArtifactHeader h = chunk.header();
     if (auto s = need(h.worker_id(), "header.worker_id"); !s.ok()) return s;
     if (!ArtifactStore::known_kind(h.kind()))
-      return invalid_argument("header.kind", "unknown artifact kind \"" + h.kind() +
-                                                 "\" (archive or checkpoint)");
+      return invalid_argument("header.kind",
+                              "unknown artifact kind \"" + h.kind() + "\" (archive or checkpoint)");
     if (auto s = check_lease(h.run_id(), h.worker_id()); !s.ok()) return s;
     std::unique_ptr<ArtifactStore::Upload> upload;
     try {
@@ -231,8 +231,7 @@ grpc::Status WorkerServiceImpl::DownloadArtifact(grpc::ServerContext*,
   }
 }
 
-grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext*,
-                                            const v1::CompleteRunRequest* req,
+grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext*, const v1::CompleteRunRequest* req,
                                             v1::CompleteRunResponse*) {
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
@@ -240,8 +239,8 @@ grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext*,
     store_.complete_run(req->run_id(), req->worker_id(), from_proto(req->result()), now_ms());
     board_.forget(req->run_id());
     spdlog::info("run {} completed by {}: q/p {:.4f} +- {:.4f}, nu {:.4f}", req->run_id(),
-                 req->worker_id(), req->result().q_over_p().mean(),
-                 req->result().q_over_p().std(), req->result().solid_fraction().mean());
+                 req->worker_id(), req->result().q_over_p().mean(), req->result().q_over_p().std(),
+                 req->result().solid_fraction().mean());
     return grpc::Status::OK;
   } catch (...) {
     return status_of_current();
@@ -256,8 +255,8 @@ grpc::Status WorkerServiceImpl::FailRun(grpc::ServerContext*, const v1::FailRunR
     const db::RunState state =
         store_.fail_run(req->run_id(), req->worker_id(), req->error(), now_ms());
     board_.forget(req->run_id());
-    spdlog::warn("run {} failed on {}: {} (now {})", req->run_id(), req->worker_id(),
-                 req->error(), db::to_string(state));
+    spdlog::warn("run {} failed on {}: {} (now {})", req->run_id(), req->worker_id(), req->error(),
+                 db::to_string(state));
     return grpc::Status::OK;
   } catch (...) {
     return status_of_current();

@@ -15,7 +15,7 @@
 namespace granular::server {
 
 struct LeaseSettings {
-  std::chrono::milliseconds lease{30000};      // a run is requeued this long after its last beat
+  std::chrono::milliseconds lease{30000};     // a run is requeued this long after its last beat
   std::chrono::milliseconds heartbeat{5000};  // how often workers are told to beat
 };
 

@@ -14,7 +14,9 @@ namespace {
   throw std::invalid_argument("frame: " + what);
 }
 
-bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+bool finite(const Vec2& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y());
+}
 
 }  // namespace
 
@@ -22,8 +24,8 @@ void Frame::validate() const {
   const std::size_t n = position.size();
   auto check_size = [&](std::size_t size, const char* name) {
     if (size != n)
-      bad(std::string(name) + " has " + std::to_string(size) + " entries for " +
-          std::to_string(n) + " grains");
+      bad(std::string(name) + " has " + std::to_string(size) + " entries for " + std::to_string(n) +
+          " grains");
   };
   check_size(angle.size(), "angle");
   check_size(diameter.size(), "diameter");

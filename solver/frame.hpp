@@ -31,8 +31,8 @@ inline constexpr std::int32_t kBottomWall = -1;
 inline constexpr std::int32_t kTopWall = -2;
 
 struct FrameContact {
-  std::int32_t a = 0;  // grain index
-  std::int32_t b = 0;  // grain index, or kBottomWall / kTopWall
+  std::int32_t a = 0;        // grain index
+  std::int32_t b = 0;        // grain index, or kBottomWall / kTopWall
   std::uint8_t feature = 0;  // which point of a two-point contact (0 or 1), as the engine's
   Vec2 point = Vec2::Zero();
   Vec2 normal = Vec2::Zero();
@@ -55,8 +55,8 @@ struct Frame {
   double top_level = 0.0;
 
   // Grains, one entry per grain in every vector (structure of arrays).
-  std::vector<Vec2> position;  // centre; x wrapped into the period
-  std::vector<double> angle;   // of the core axis (radians); any value for a disk
+  std::vector<Vec2> position;    // centre; x wrapped into the period
+  std::vector<double> angle;     // of the core axis (radians); any value for a disk
   std::vector<double> diameter;  // d: the width of the grain (the disk's diameter)
   std::vector<double> lambda;    // elongation: length / width, 1 for a disk
   std::vector<Vec2> velocity;

@@ -98,9 +98,8 @@ class Reporter {
     auto last_beat = Clock::now();
     std::unique_lock lock(mutex_);
     for (;;) {
-      wake_.wait_for(lock, options_.metrics_every, [&] {
-        return quit_ || draining_ || !uploads_.empty();
-      });
+      wake_.wait_for(lock, options_.metrics_every,
+                     [&] { return quit_ || draining_ || !uploads_.empty(); });
       if (quit_) return;
       std::vector<v1::MetricRow> rows(std::make_move_iterator(rows_.begin()),
                                       std::make_move_iterator(rows_.end()));
@@ -188,7 +187,10 @@ class LeasedRun {
  public:
   LeasedRun(ServerLink& link, const v1::RunAssignment& a, const LeasedRunOptions& options,
             const std::atomic<bool>& stop)
-      : link_(link), a_(a), stop_(stop), dir_(options.work_dir / a.run_id()),
+      : link_(link),
+        a_(a),
+        stop_(stop),
+        dir_(options.work_dir / a.run_id()),
         reporter_(link, a.run_id(), options) {
     fs::create_directories(dir_);
     progress_.set_run_id(a.run_id());
@@ -216,8 +218,8 @@ class LeasedRun {
       progress_.set_q_over_p(r.q_over_p);
       progress_.set_solid_fraction(r.solid_fraction);
       progress_.set_steps_per_second(rate);
-      const double left = double(run_->shear_steps_total()) *
-                          (1.0 - run_->strain() / params_.target_strain);
+      const double left =
+          double(run_->shear_steps_total()) * (1.0 - run_->strain() / params_.target_strain);
       progress_.set_seconds_left(rate > 0.0 ? std::max(0.0, left / rate) : 0.0);
       reporter_.set_progress(progress_);
     };
@@ -252,9 +254,7 @@ class LeasedRun {
   }
 
  private:
-  bool should_stop() const {
-    return stop_ || reporter_.cancelled() || reporter_.lease_lost();
-  }
+  bool should_stop() const { return stop_ || reporter_.cancelled() || reporter_.lease_lost(); }
 
   RunOutcome stopped_outcome() {
     if (reporter_.lease_lost()) return RunOutcome::LeaseLost;
@@ -362,11 +362,16 @@ class LeasedRun {
 
 const char* to_string(RunOutcome outcome) {
   switch (outcome) {
-    case RunOutcome::Completed: return "completed";
-    case RunOutcome::Failed: return "failed";
-    case RunOutcome::Cancelled: return "cancelled";
-    case RunOutcome::LeaseLost: return "lease lost";
-    case RunOutcome::Stopped: return "stopped";
+    case RunOutcome::Completed:
+      return "completed";
+    case RunOutcome::Failed:
+      return "failed";
+    case RunOutcome::Cancelled:
+      return "cancelled";
+    case RunOutcome::LeaseLost:
+      return "lease lost";
+    case RunOutcome::Stopped:
+      return "stopped";
   }
   return "?";
 }
@@ -390,8 +395,7 @@ RunOutcome run_leased(ServerLink& link, const v1::RunAssignment& assignment,
     try {
       link.fail(assignment.run_id(), e.what());
     } catch (const std::exception& report) {
-      spdlog::error("run {}: could not report the failure: {}", assignment.run_id(),
-                    report.what());
+      spdlog::error("run {}: could not report the failure: {}", assignment.run_id(), report.what());
     }
     return RunOutcome::Failed;
   }

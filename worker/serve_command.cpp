@@ -65,9 +65,8 @@ int serve(const ServeArgs& args) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const std::string id = args.id.empty() ? default_worker_id() : args.id;
-  const fs::path work = args.work.empty()
-                            ? fs::temp_directory_path() / ("granular-worker-" + id)
-                            : fs::path(args.work);
+  const fs::path work = args.work.empty() ? fs::temp_directory_path() / ("granular-worker-" + id)
+                                          : fs::path(args.work);
   fs::create_directories(work);
 
   ServerLink link(args.server, id, g_stop);
@@ -84,8 +83,8 @@ int serve(const ServeArgs& args) {
   options.work_dir = work;
   options.heartbeat = std::chrono::milliseconds(
       std::max(200, reg.heartbeat_seconds() > 0 ? reg.heartbeat_seconds() * 1000 : 2000));
-  spdlog::info("worker {} serving {} with {} slot(s), lease {} s, heartbeat {} ms, files in {}",
-               id, args.server, args.slots, reg.lease_seconds(), options.heartbeat.count(),
+  spdlog::info("worker {} serving {} with {} slot(s), lease {} s, heartbeat {} ms, files in {}", id,
+               args.server, args.slots, reg.lease_seconds(), options.heartbeat.count(),
                work.string());
 
   std::mutex idle_mutex;

@@ -229,8 +229,8 @@ bool ServerLink::download(const std::string& run_id, const std::string& kind,
   check("DownloadArtifact", status);
   const std::string got = sha256_file(part);
   if (got != expected || std::int64_t(std::filesystem::file_size(part)) != expected_size)
-    throw std::runtime_error("download of " + kind + " of " + run_id +
-                             ": checksum mismatch (got " + got + ", expected " + expected + ")");
+    throw std::runtime_error("download of " + kind + " of " + run_id + ": checksum mismatch (got " +
+                             got + ", expected " + expected + ")");
   std::filesystem::rename(part, file);
   return true;
 }
