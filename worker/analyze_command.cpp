@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "archive/archive.hpp"
 #include "proto/study_error.hpp"
 #include "proto/study_json.hpp"
 #include "proto/study_runs.hpp"
@@ -43,6 +44,9 @@ struct AnalyzeArgs {
   std::string fit = "moments";
   std::string csv, svg;
   bool frame_last = false;
+  // Archives (RUN.h5): which of their frames.
+  double strain = -1.0;       // the frame nearest this strain; < 0: the last frame
+  double from_strain = -1.0;  // every frame from this strain on, as a window; < 0: off
 };
 
 struct Input {
@@ -70,6 +74,39 @@ std::vector<RunParams> study_runs(const std::string& path) {
   } catch (const StudyError& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
+}
+
+bool is_archive(const std::string& run) {
+  return fs::path(run).extension() == ".h5";
+}
+
+// Frames of a run's HDF5 archive (docs/archive.md): the one nearest --strain (the last by
+// default), or every frame from --from-strain on.
+std::vector<Input> load_archive(const std::string& path, const AnalyzeArgs& a) {
+  const archive::Reader reader = archive::Reader::open(path);
+  const std::size_t count = reader.frame_count();
+  if (count == 0) throw std::runtime_error(path + " holds no frame");
+  std::vector<std::size_t> picked;
+  if (a.from_strain >= 0.0) {
+    for (std::size_t k = 0; k < count; ++k)
+      if (reader.frame_strain(k) + 1e-12 >= a.from_strain) picked.push_back(k);
+    if (picked.empty())
+      throw std::runtime_error(path +
+                               " has no frame at strain >= " + std::to_string(a.from_strain));
+  } else {
+    picked.push_back(a.strain >= 0.0 ? reader.frame_at_strain(a.strain) : count - 1);
+  }
+  std::vector<Input> out;
+  for (std::size_t k : picked) {
+    Input in;
+    in.frame = reader.frame(k);
+    char strain[32];
+    std::snprintf(strain, sizeof strain, "%.4f", in.frame.strain);
+    in.name = reader.header().run_name + "-strain" + strain;
+    in.file = path;
+    out.push_back(std::move(in));
+  }
+  return out;
 }
 
 // The frame of a stored run state, the run's parameters found in the study by its name.
@@ -239,11 +276,22 @@ int analyze(const AnalyzeArgs& a) {
   options.validate();
   const AnalysisSection sections = analysis_section_from_string(a.what);
 
-  const std::vector<RunParams> runs = study_runs(a.study);
+  std::vector<RunParams> runs;
+  for (const std::string& run : a.runs)
+    if (!is_archive(run) && a.study.empty())
+      throw std::runtime_error("--study is needed for the run state " + run +
+                               " (an archive, RUN.h5, carries its own study)");
+  if (!a.study.empty()) runs = study_runs(a.study);
   std::vector<Input> inputs;
   const std::size_t first = a.frame_last ? a.runs.size() - 1 : 0;
-  for (std::size_t i = first; i < a.runs.size(); ++i)
-    inputs.push_back(load(a.runs[i], runs));
+  for (std::size_t i = first; i < a.runs.size(); ++i) {
+    if (is_archive(a.runs[i])) {
+      for (Input& in : load_archive(a.runs[i], a))
+        inputs.push_back(std::move(in));
+    } else {
+      inputs.push_back(load(a.runs[i], runs));
+    }
+  }
   std::vector<Frame> frames;
   for (const Input& in : inputs)
     frames.push_back(in.frame);
@@ -301,10 +349,17 @@ void register_analyze_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Microstructure of stored runs: stress, fabric, shape classes, orientation");
   cmd->add_option("run", args->runs,
-                  "Run state files (<out>/<name>.final or .checkpoint, or <out>/<name>); several "
-                  "make a window")
+                  "Run state files (<out>/<name>.final or .checkpoint, or <out>/<name>) or run "
+                  "archives (RUN.h5, e.g. from the server's data folder); several make a window")
       ->required();
-  cmd->add_option("--study", args->study, "The study file the runs were made from")->required();
+  cmd->add_option("--study", args->study,
+                  "The study file the runs were made from (not needed for archives)");
+  cmd->add_option("--strain", args->strain,
+                  "Archives: the frame nearest this strain (default: the last)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--from-strain", args->from_strain,
+                  "Archives: every frame from this strain on, analysed as a window")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--what", args->what, "all, stress, fabric, classes or orientation")
       ->check(CLI::IsMember({"all", "stress", "fabric", "classes", "orientation"}));
   cmd->add_option("--bins", args->bins, "Angular bins on [0, pi) (default 36)");

@@ -100,6 +100,16 @@ TEST_F(EndToEndTest, TinyStudyRunsThroughTheCli) {
     EXPECT_GE(a_b, 0.0);
     EXPECT_LE(a_b, 1.0);
 
+    // The same archive analysed without the server: granular-worker analyze reads it and
+    // finds the same last frame the server's query did.
+    Process local("analyze-" + run,
+                  {GRANULAR_WORKER_BIN, "analyze", archive.string(), "--what", "fabric"}, dir());
+    ASSERT_EQ(local.wait_exit(60s).value_or(-1), 0) << read_text(local.stderr_path());
+    const json offline = json::parse(read_text(local.stdout_path()));
+    ASSERT_EQ(offline["frames"].size(), 1u) << offline.dump();
+    EXPECT_EQ(offline["frames"][0]["analysis"]["fabric"]["moments"]["branch"]["a"].get<double>(),
+              a_b);
+
     const CliResult picture = cli({"picture", run});
     ASSERT_EQ(picture.exit_code, 0) << picture.err;
     EXPECT_TRUE(picture.out.rfind("<svg", 0) == 0 || picture.out.rfind("<?xml", 0) == 0)
