@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "proto/metric_row.hpp"
+
 namespace granular::server {
 
 namespace {
@@ -90,50 +92,12 @@ v1::RunRecord to_proto(const db::RunRecord& r, double target_strain) {
   return out;
 }
 
-v1::MetricRow to_proto(const db::MetricRow& r) {
-  v1::MetricRow m;
-  m.set_step(r.step);
-  m.set_strain(r.strain);
-  m.set_time(r.time);
-  m.set_solid_fraction(r.solid_fraction);
-  m.set_sxx(r.sxx);
-  m.set_syy(r.syy);
-  m.set_sxy(r.sxy);
-  m.set_p(r.p);
-  m.set_q(r.q);
-  m.set_q_over_p(r.q_over_p);
-  m.set_coordination(r.coordination);
-  m.set_floating_fraction(r.floating_fraction);
-  m.set_wall_normal(r.wall_normal);
-  m.set_wall_shear(r.wall_shear);
-  m.set_nlgs_iterations(r.nlgs_iterations);
-  m.set_nlgs_residual(r.nlgs_residual);
-  m.set_max_penetration(r.max_penetration);
-  m.set_kinetic_energy(r.kinetic_energy);
-  return m;
+v1::MetricRow to_proto(const db::MetricRow& row) {
+  return to_metric_row(row);
 }
 
-db::MetricRow from_proto(const v1::MetricRow& m) {
-  db::MetricRow r;
-  r.step = m.step();
-  r.strain = m.strain();
-  r.time = m.time();
-  r.solid_fraction = m.solid_fraction();
-  r.sxx = m.sxx();
-  r.syy = m.syy();
-  r.sxy = m.sxy();
-  r.p = m.p();
-  r.q = m.q();
-  r.q_over_p = m.q_over_p();
-  r.coordination = m.coordination();
-  r.floating_fraction = m.floating_fraction();
-  r.wall_normal = m.wall_normal();
-  r.wall_shear = m.wall_shear();
-  r.nlgs_iterations = m.nlgs_iterations();
-  r.nlgs_residual = m.nlgs_residual();
-  r.max_penetration = m.max_penetration();
-  r.kinetic_energy = m.kinetic_energy();
-  return r;
+db::MetricRow from_proto(const v1::MetricRow& row) {
+  return from_metric_row<db::MetricRow>(row);
 }
 
 v1::RunResult to_proto(const db::StudyResultRow& row) {

@@ -29,6 +29,12 @@ int page_size(int requested, int fallback, int cap, const char* field) {
   return std::min(requested, cap);
 }
 
+// The store refuses a list query with "bad page_token ..." or "bad filter ..." (db/filter.cpp).
+grpc::Status list_query_error(const std::invalid_argument& e) {
+  const std::string what = e.what();
+  return invalid_argument(what.rfind("bad page_token", 0) == 0 ? "page_token" : "filter", what);
+}
+
 double target_strain_of(const std::string& study_json) {
   v1::Study study;
   google::protobuf::util::JsonParseOptions options;
@@ -161,9 +167,7 @@ grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*, const v1::ListS
     try {
       page = store_.list_studies(q);
     } catch (const std::invalid_argument& e) {
-      return invalid_argument(
-          std::string(e.what()).find("token") != std::string::npos ? "page_token" : "filter",
-          e.what());
+      return list_query_error(e);
     }
     for (const db::StudySummary& s : page.items) {
       const auto study = store_.get_study(s.id);
@@ -218,9 +222,7 @@ grpc::Status StudyServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRuns
     try {
       page = store_.list_runs(req->study_id(), q);
     } catch (const std::invalid_argument& e) {
-      return invalid_argument(
-          std::string(e.what()).find("token") != std::string::npos ? "page_token" : "filter",
-          e.what());
+      return list_query_error(e);
     }
     const double target = target_strain_of(study->study_json);
     for (const db::RunRecord& r : page.items)

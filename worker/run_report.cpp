@@ -46,29 +46,6 @@ nlohmann::json run_summary(const RunParams& p, const std::string& hash, const Si
             {"floating_fraction", mean_std_json(s.floating_fraction)}}}};
 }
 
-v1::MetricRow to_metric_row(const SeriesRow& r) {
-  v1::MetricRow m;
-  m.set_step(r.step);
-  m.set_strain(r.strain);
-  m.set_time(r.time);
-  m.set_solid_fraction(r.solid_fraction);
-  m.set_sxx(r.sxx);
-  m.set_syy(r.syy);
-  m.set_sxy(r.sxy);
-  m.set_p(r.p);
-  m.set_q(r.q);
-  m.set_q_over_p(r.q_over_p);
-  m.set_coordination(r.coordination);
-  m.set_floating_fraction(r.floating_fraction);
-  m.set_wall_normal(r.wall_normal);
-  m.set_wall_shear(r.wall_shear);
-  m.set_nlgs_iterations(r.nlgs_iterations);
-  m.set_nlgs_residual(r.nlgs_residual);
-  m.set_max_penetration(r.max_penetration);
-  m.set_kinetic_energy(r.kinetic_energy);
-  return m;
-}
-
 v1::RunResult to_run_result(const RunParams& p, const SimpleShear& run,
                             const nlohmann::json& details) {
   const SteadyState s = run.steady_state();

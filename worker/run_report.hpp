@@ -7,6 +7,7 @@
 #include <string>
 
 #include "granular/v1/service.pb.h"
+#include "proto/metric_row.hpp"
 #include "proto/study_runs.hpp"
 #include "solver/run_params.hpp"
 #include "solver/simple_shear.hpp"
@@ -17,7 +18,6 @@ namespace granular {
 nlohmann::json run_summary(const RunParams& params, const std::string& params_hash,
                            const SimpleShear& run);
 
-v1::MetricRow to_metric_row(const SeriesRow& row);
 v1::RunResult to_run_result(const RunParams& params, const SimpleShear& run,
                             const nlohmann::json& details);
 

@@ -194,6 +194,35 @@ TEST_F(BadInputTest, UnknownIdsAreNotFound) {
   }
 }
 
+// List queries: a bad filter, page token or page size is refused naming that field.
+TEST_F(BadInputTest, ListQueriesNameTheBadField) {
+  ASSERT_NO_FATAL_FAILURE(start_server());
+  auto stub = server().studies();
+  struct Case {
+    const char* label;
+    std::string filter, token;
+    int page_size;
+    const char* field;
+  };
+  const std::vector<Case> cases = {
+      {"unknown filter key", "colour=red", "", 0, "filter"},
+      {"unknown state", "state=SLEEPING", "", 0, "filter"},
+      {"not a token", "", "not-a-token", 0, "page_token"},
+      {"negative page size", "", "", -1, "page_size"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.label);
+    v1::ListStudiesRequest req;
+    req.set_filter(c.filter);
+    req.set_page_token(c.token);
+    req.set_page_size(c.page_size);
+    v1::ListStudiesResponse resp;
+    const grpc::Status s = stub->ListStudies(call_context().get(), req, &resp);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+    EXPECT_EQ(bad_request_fields(s), std::vector<std::string>{c.field}) << s.error_message();
+  }
+}
+
 // grpc.health.v1.Health/Check with the empty service name: SERVING. The health protos are not
 // in the tree, so the call goes through the generic stub with hand-encoded bytes: the request
 // HealthCheckRequest{} is empty, the answer HealthCheckResponse{status: SERVING} is field 1,
