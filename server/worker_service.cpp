@@ -169,7 +169,7 @@ grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext*,
       return invalid_argument("header", e.what());
     }
     while (reader->Read(&chunk)) {
-      if (!chunk.has_data() && chunk.part_case() != v1::ArtifactChunk::kData)
+      if (chunk.part_case() != v1::ArtifactChunk::kData)
         return invalid_argument("data", "a second header in one upload");
       try {
         upload->write(chunk.data());

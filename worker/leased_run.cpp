@@ -309,10 +309,8 @@ class LeasedRun {
     progress_.set_phase("compressing");
     reporter_.set_progress(progress_);
     CompressionObserver obs;
-    obs.on_progress = [&](std::int64_t, double nu, double p) {
+    obs.on_progress = [&](std::int64_t, double nu, double) {
       progress_.set_solid_fraction(nu);
-      progress_.set_q_over_p(0.0);
-      (void)p;
       reporter_.set_progress(progress_);
     };
     obs.should_stop = [&] { return should_stop(); };
