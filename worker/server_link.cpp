@@ -49,6 +49,14 @@ ServerLink::ServerLink(const std::string& address, std::string worker_id,
   // Artifacts travel in 1 MiB chunks; leave room for the framing.
   args.SetMaxReceiveMessageSize(4 << 20);
   args.SetMaxSendMessageSize(4 << 20);
+  // gRPC's reconnect backoff grows to two minutes by default, and a wait-for-ready call does not
+  // cut it short: a worker whose server was down for ten seconds would come back seconds after
+  // the restarted server had renewed the leases in flight for one lease period only, and lose
+  // them. A backoff capped at a second keeps the worker within about a second of its server; a
+  // worker retries one host, so the extra connection attempts cost nothing.
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 250);
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 250);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
   channel_ = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
   stub_ = v1::WorkerService::NewStub(channel_);
 }
@@ -77,10 +85,9 @@ grpc::Status ServerLink::with_retry(const char* name, Call&& call) {
   }
 }
 
-// A fail-fast call on a channel in TRANSIENT_FAILURE neither waits nor makes the channel try to
-// reconnect, and gRPC's own reconnect backoff grows to minutes: a worker would come back long
-// after a restarted server, which renews the leases of the runs in flight for one lease only.
-// A wait-for-ready call does make the channel connect, and returns as soon as it has; the
+// A fail-fast call on a channel in TRANSIENT_FAILURE neither waits nor makes an idle channel try
+// to reconnect. A wait-for-ready call does make it connect (after the reconnect backoff, capped
+// in the constructor), and returns as soon as it has; the
 // health check is the cheapest such call (its answer does not matter, UNIMPLEMENTED included).
 void ServerLink::await_server(std::chrono::milliseconds max_wait) {
   grpc::GenericStub generic(channel_);
