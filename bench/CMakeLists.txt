@@ -20,3 +20,8 @@ add_executable(analysis_bench analysis_bench.cpp)
 target_link_libraries(analysis_bench PRIVATE bench_support benchmark::benchmark
                                              benchmark::benchmark_main)
 target_compile_options(analysis_bench PRIVATE ${GRANULAR_WARNINGS})
+
+# The time-versus-error harness (docs/accuracy.md): its own main, CLI11 for the options.
+add_executable(accuracy_sweep accuracy_sweep.cpp pareto_plot.cpp steady_window.cpp)
+target_link_libraries(accuracy_sweep PRIVATE solver CLI11::CLI11)
+target_compile_options(accuracy_sweep PRIVATE ${GRANULAR_WARNINGS})

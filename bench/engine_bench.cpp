@@ -17,14 +17,19 @@ namespace granular::bench {
 namespace {
 
 // Per contact per sweep: two steps with the same state and sweep caps k1 < k2 (no convergence
-// possible, one check at the end); the difference in solve time over the extra sweeps.
+// possible, one check at the end); the difference in solve time over the extra sweeps. The
+// second argument is the thread count of the sweep (wall time: on 2 threads, half the cost
+// at a perfect speed-up).
 void BM_NlgsSweep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
   const BoxScene& base = dense_sheared_packing({n});
   double per_contact_iteration = 0.0, contacts = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     BoxScene a = base, b = base;
+    a.world.set_threads(threads);
+    b.world.set_threads(threads);
     Settings s = a.world.settings();
     s.tolerance = 1e-300;
     s.max_iterations = s.check_every = 20;
@@ -41,9 +46,12 @@ void BM_NlgsSweep(benchmark::State& state) {
   state.counters["contacts"] = contacts;
 }
 BENCHMARK(BM_NlgsSweep)
-    ->Arg(1000)
-    ->Arg(4000)
-    ->Arg(10000)
+    ->Args({1000, 1})
+    ->Args({4000, 1})
+    ->Args({10000, 1})
+    ->Args({1000, 2})
+    ->Args({4000, 2})
+    ->Args({10000, 2})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
 
@@ -76,6 +84,59 @@ BENCHMARK(BM_DenseShear)
     ->Arg(10000)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0);
+
+// The parallel speed-up, measured within one run: the same sheared state stepped on 1 and on 2
+// threads, a step of each in turn (so both see the same machine load), for `steps` steps. The
+// two runs drift apart by the visiting order only; their iterations per step are reported next
+// to the wall-time ratio, and the partition's shares of the contacts.
+void BM_ParallelSpeedup(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int steps = static_cast<int>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
+  const BoxScene& base = dense_sheared_packing({n});
+  double t1 = 0.0, t2 = 0.0, it1 = 0.0, it2 = 0.0, solve1 = 0.0, solve2 = 0.0;
+  double interface_share = 0.0, rest_share = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    BoxScene one = base, many = base;
+    many.world.set_threads(threads);
+    state.ResumeTiming();
+    for (int k = 0; k < steps; ++k) {
+      const StepReport a = one.world.step();
+      const StepReport b = many.world.step();
+      t1 += a.seconds_total;
+      t2 += b.seconds_total;
+      solve1 += a.seconds_solve;
+      solve2 += b.seconds_solve;
+      it1 += a.iterations;
+      it2 += b.iterations;
+      const PartitionStats& p = *many.world.last_partition();
+      int strip = 0, iface = 0;
+      for (int t = 0; t < threads; ++t) {
+        strip += p.strip_rows[std::size_t(t)];
+        iface += p.interface_rows[std::size_t(t)];
+      }
+      const double total = strip + iface + p.rest_rows;
+      interface_share += iface / total;
+      rest_share += p.rest_rows / total;
+    }
+  }
+  const double k = double(state.iterations()) * steps;
+  state.counters["speedup_step"] = t1 / t2;
+  state.counters["speedup_solve"] = solve1 / solve2;
+  state.counters["iterations_1"] = it1 / k;
+  state.counters["iterations_n"] = it2 / k;
+  state.counters["steps_per_s_1"] = k / t1;
+  state.counters["steps_per_s_n"] = k / t2;
+  state.counters["interface_pct"] = 100.0 * interface_share / k;
+  state.counters["serial_pct"] = 100.0 * rest_share / k;
+}
+BENCHMARK(BM_ParallelSpeedup)
+    ->Args({1000, 40, 2})
+    ->Args({4000, 6, 2})
+    ->Args({10000, 2, 2})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 // Detection only, with and without the neighbour list's reuse (skin 0 rebuilds every step).
 void BM_Detection(benchmark::State& state) {

@@ -15,6 +15,7 @@ add_library(solver
   narrow_phase.cpp
   neighbour_list.cpp
   nlgs.cpp
+  nlgs_partitioned.cpp
   polar_plot.cpp
   sample.cpp
   settings.cpp
@@ -23,11 +24,13 @@ add_library(solver
   simple_shear.cpp
   stress.cpp
   svg_writer.cpp
+  thread_team.cpp
   world.cpp
   world_snapshot.cpp
 )
 target_include_directories(solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(solver PUBLIC Eigen3::Eigen spdlog::spdlog)
+find_package(Threads REQUIRED)
+target_link_libraries(solver PUBLIC Eigen3::Eigen spdlog::spdlog Threads::Threads)
 target_compile_options(solver PRIVATE ${GRANULAR_WARNINGS})
 
 # JSON form of the analysis results: a library of its own, so the engine does not depend on a

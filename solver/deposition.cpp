@@ -173,9 +173,12 @@ double suggested_period(const std::vector<GrainDraw>& grains, double aspect) {
   double longest = 0.0;
   for (const GrainDraw& g : grains)
     longest = std::max(longest, g.lambda * g.d);
-  // period * height = area / 0.8 and period = aspect * height.
+  // period * height = area / 0.8 and period = aspect * height. The engine needs every grain
+  // shorter than half the period, and the compression's barostat shrinks the period by 10 to
+  // 30 %: 3 longest grains leave room for that (2.2 did not: small samples of elongated grains,
+  // whose period this floor sets, ended their compression with the broad phase's refusal).
   const double packed = std::sqrt(aspect * total_area(grains) / 0.8);
-  return std::max(packed, 2.2 * longest);
+  return std::max(packed, 3.0 * longest);
 }
 
 Deposit deposit_grains(const std::vector<GrainDraw>& grains, double period, std::uint64_t seed,

@@ -64,7 +64,7 @@ Deposit deposit_grains(const std::vector<GrainDraw>& grains, double period, std:
                        int trials = kDepositionTrials);
 
 // The period for which the packed sample (solid fraction about 0.8) is `aspect` times wider than
-// high, and at least 2.2 times the longest grain (so any grain is narrower than half of it, with
+// high, and at least 3 times the longest grain (so any grain is narrower than half of it, with
 // room for one to pass another across the boundary). Throws std::invalid_argument on an empty
 // sample or an aspect that is not positive and finite.
 double suggested_period(const std::vector<GrainDraw>& grains, double aspect = 1.0);

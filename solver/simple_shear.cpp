@@ -314,6 +314,19 @@ void SimpleShear::start_shear() {
   phase_ = ShearPhase::Shearing;
 }
 
+void SimpleShear::retune_solver(double time_step, double tolerance, int max_iterations) {
+  if (phase_ != ShearPhase::Shearing || shear_step_ != 0)
+    throw std::logic_error("retune_solver: only between compression and the first shear step");
+  Settings s = world_.settings();
+  s.time_step = time_step;
+  s.tolerance = tolerance;
+  s.max_iterations = max_iterations;
+  world_.set_settings(s);  // validates
+  params_.time_step = time_step;
+  params_.tolerance = tolerance;
+  params_.max_iterations = max_iterations;
+}
+
 bool SimpleShear::shear(const ShearObserver& obs) {
   if (phase_ == ShearPhase::Built) throw std::logic_error("shear: compress the sample first");
   if (phase_ == ShearPhase::Done) return true;

@@ -103,6 +103,17 @@ class SimpleShear {
 
   SteadyState steady_state() const;
 
+  // Threads of the NLGS sweep (World::set_threads). An execution choice, not a parameter of the
+  // run: a checkpoint does not carry it, so set it again after load_checkpoint.
+  void set_threads(int threads) { world_.set_threads(threads); }
+
+  // Changes the solver settings (time step, tolerance, sweep cap) of a run compressed but not
+  // yet sheared, so that several settings can shear the same compressed sample (the
+  // time-versus-error harness, bench/accuracy_sweep.cpp). The shear schedule follows the new
+  // time step. Throws std::logic_error once the shear has begun, std::invalid_argument for a
+  // bad value.
+  void retune_solver(double time_step, double tolerance, int max_iterations);
+
   const RunParams& params() const { return params_; }
   const World& world() const { return world_; }
   ShearPhase phase() const { return phase_; }

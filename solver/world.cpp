@@ -269,6 +269,31 @@ void World::build_rows() {
   }
 }
 
+void World::set_threads(int threads) {
+  if (threads < 1 || threads > 64) refuse("threads", threads, "must be in 1..64");
+  if (threads == this->threads()) return;
+  if (threads == 1)
+    parallel_.solver.reset();
+  else
+    parallel_.solver = std::make_unique<PartitionedNlgs>(threads);
+}
+
+NlgsResult World::solve_partitioned() {
+  const std::size_t nb = bodies_.size(), nc = contacts_.size();
+  body_x_.resize(nb);
+  body_kind_.resize(nb);
+  for (BodyId b = 0; b < nb; ++b) {
+    body_x_[b] = bodies_.position[b].x();
+    // A wall spans the box, and so does whatever is glued to it.
+    body_kind_[b] = bodies_.has_wall[b] ? kBodySpread : 0;
+  }
+  row_x_.resize(nc);
+  for (std::size_t k = 0; k < nc; ++k)
+    row_x_[k] = contacts_.point[k].x();
+  return parallel_.solver->solve(solver_bodies_, rows_, body_x_, body_kind_, row_x_,
+                                 settings_.period_origin, period_.length, settings_);
+}
+
 void World::advance_positions(double fraction) {
   const double h = fraction * settings_.time_step;
   if (h == 0.0) return;
@@ -358,7 +383,8 @@ StepReport World::step() {
   // 5: contact impulses.
   build_rows();
   apply_impulses(solver_bodies_, rows_);
-  const NlgsResult nl = solve_nlgs(solver_bodies_, rows_, settings_);
+  const NlgsResult nl =
+      parallel_.solver ? solve_partitioned() : solve_nlgs(solver_bodies_, rows_, settings_);
   const Clock::time_point t_solved = Clock::now();
   for (BodyId b = 0; b < nb; ++b) {
     bodies_.velocity[b] = Vec2(solver_bodies_[b].vx, solver_bodies_[b].vy);

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -24,6 +25,7 @@
 #include "solver/diagnostics.hpp"
 #include "solver/neighbour_list.hpp"
 #include "solver/nlgs.hpp"
+#include "solver/nlgs_partitioned.hpp"
 #include "solver/settings.hpp"
 
 namespace granular {
@@ -68,6 +70,16 @@ class World {
   void set_period_rate(double rate);
   double period_length() const { return period_.length; }
   void set_settings(const Settings& settings);
+  // Threads of the NLGS sweep (nlgs_partitioned.hpp); 1, the default, is the serial sweep.
+  // Results are deterministic for a given count and differ between counts by the visiting
+  // order, within the solver tolerance. Not part of a snapshot: a loaded world sweeps on one
+  // thread until told otherwise. Throws std::invalid_argument outside 1..64.
+  void set_threads(int threads);
+  int threads() const { return parallel_.solver ? parallel_.solver->threads() : 1; }
+  // The partition of the last step's contacts (null on one thread).
+  const PartitionStats* last_partition() const {
+    return parallel_.solver ? &parallel_.solver->last_partition() : nullptr;
+  }
   // Benchmarks only: run the general shape dispatch even in a disks-only scene, to measure
   // what the disks-only shortcut saves.
   void force_general_shape_paths(bool on) { force_general_ = on; }
@@ -102,6 +114,7 @@ class World {
                             int material, int side);
   void refresh_contactor_poses();
   void build_rows();
+  NlgsResult solve_partitioned();
   void advance_positions(double fraction);  // q += fraction dt v, x wrapped
   double kinetic_energy() const;
 
@@ -113,6 +126,22 @@ class World {
   ContactList contacts_, previous_;
   std::vector<SolverBody> solver_bodies_;
   std::vector<SolverRow> rows_;
+  // Owns the partitioned solver; a copy of the world gets a team of its own, of the same size.
+  struct PartitionedSlot {
+    std::unique_ptr<PartitionedNlgs> solver;
+    PartitionedSlot() = default;
+    PartitionedSlot(const PartitionedSlot& o) { *this = o; }
+    PartitionedSlot(PartitionedSlot&&) noexcept = default;
+    PartitionedSlot& operator=(PartitionedSlot&&) noexcept = default;
+    PartitionedSlot& operator=(const PartitionedSlot& o) {
+      if (this != &o)
+        solver = o.solver ? std::make_unique<PartitionedNlgs>(o.solver->threads()) : nullptr;
+      return *this;
+    }
+  };
+  PartitionedSlot parallel_;
+  std::vector<double> body_x_, row_x_;  // inputs of the partition, kept between steps
+  std::vector<std::uint8_t> body_kind_;
   StepReport last_;
   RunStats stats_;
   double time_ = 0.0;

@@ -21,6 +21,9 @@ function(granular_add_tests dir label)
 endfunction()
 
 granular_add_tests(unit unit)
+# The harness pieces live in bench/ (no library of their own): compiled into their test.
+target_sources(accuracy_harness_test PRIVATE ${CMAKE_SOURCE_DIR}/bench/steady_window.cpp
+                                             ${CMAKE_SOURCE_DIR}/bench/pareto_plot.cpp)
 granular_add_tests(physics physics)
 # Numerical stability: the engine driven where it could break (docs/accuracy.md). CI runs the
 # reduced sizes; GRANULAR_STABILITY_FULL=1 in the environment runs the full ones.

@@ -191,6 +191,7 @@ class LeasedRun {
         a_(a),
         stop_(stop),
         dir_(options.work_dir / a.run_id()),
+        threads_(options.threads),
         reporter_(link, a.run_id(), options) {
     fs::create_directories(dir_);
     progress_.set_run_id(a.run_id());
@@ -277,6 +278,7 @@ class LeasedRun {
       if (!link_.download(a_.run_id(), "checkpoint", chk)) return false;
       std::ifstream in(chk, std::ios::binary);
       run_ = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(in, params_));
+      run_->set_threads(threads_);
     } catch (const Stopping&) {
       throw;
     } catch (const std::exception& e) {
@@ -306,6 +308,7 @@ class LeasedRun {
     progress_.set_phase("preparing");
     reporter_.set_progress(progress_);
     run_ = std::make_unique<SimpleShear>(params_);
+    run_->set_threads(threads_);
     progress_.set_phase("compressing");
     reporter_.set_progress(progress_);
     CompressionObserver obs;
@@ -349,6 +352,7 @@ class LeasedRun {
   const v1::RunAssignment& a_;
   const std::atomic<bool>& stop_;
   const fs::path dir_;
+  int threads_;
   Reporter reporter_;
   RunParams params_;
   std::unique_ptr<SimpleShear> run_;

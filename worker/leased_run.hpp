@@ -24,6 +24,7 @@ struct LeasedRunOptions {
   std::chrono::milliseconds heartbeat{2000};
   std::chrono::milliseconds metrics_every{1000};  // most often rows are sent
   std::filesystem::path work_dir;                 // the run's files live in work_dir/run_id
+  int threads = 1;                                // of the contact solver, per run
 };
 
 // Runs the assignment to its end and reports it. Never throws for a failure of the run itself

@@ -38,6 +38,7 @@ struct RunArgs {
   std::string study;
   std::string out;
   std::int64_t compress_steps = 0;
+  int threads = 1;
 };
 
 // Writes through a temporary file and a rename, so a kill never leaves half a file.
@@ -150,6 +151,7 @@ int run_study(const RunArgs& a) {
     if (std::ifstream c(chk, std::ios::binary); c) {
       try {
         run = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(c, p));
+        run->set_threads(a.threads);
         spdlog::info("{}: resuming from {} at strain {:.3f}", label, chk.string(), run->strain());
       } catch (const std::exception& e) {
         spdlog::warn("{}: ignoring checkpoint {} ({})", label, chk.string(), e.what());
@@ -158,6 +160,7 @@ int run_study(const RunArgs& a) {
     try {
       if (!run) {
         run = std::make_unique<SimpleShear>(p);
+        run->set_threads(a.threads);
         spdlog::info("{}: {} grains, compressing to p = {}", label, p.particles, p.pressure);
         const CompressionReport c = run->compress(a.compress_steps);
         spdlog::info("{}: compressed in {} steps: nu {:.4f}, p {:.4f}, sxx/syy {:.3f}{}", label,
@@ -212,6 +215,10 @@ void register_run_command(CLI::App& app) {
   cmd->add_option("--compress-steps", args->compress_steps,
                   "Step budget of the compression (default: from the time step)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", args->threads,
+                  "Threads of the contact solver per run (docs/performance.md, parallel solve)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   cmd->callback([args] { std::exit(run_study(*args)); });
 }
 

@@ -33,6 +33,7 @@ void on_signal(int) {
 struct ServeArgs {
   std::string server;
   int slots = 1;
+  int threads = 1;
   std::string work;
   std::string id;
   double poll_seconds = 1.0;
@@ -81,11 +82,14 @@ int serve(const ServeArgs& args) {
   }
   LeasedRunOptions options;
   options.work_dir = work;
+  options.threads = args.threads;
   options.heartbeat = std::chrono::milliseconds(
       std::max(200, reg.heartbeat_seconds() > 0 ? reg.heartbeat_seconds() * 1000 : 2000));
-  spdlog::info("worker {} serving {} with {} slot(s), lease {} s, heartbeat {} ms, files in {}", id,
-               args.server, args.slots, reg.lease_seconds(), options.heartbeat.count(),
-               work.string());
+  spdlog::info(
+      "worker {} serving {} with {} slot(s) of {} thread(s), lease {} s, heartbeat {} ms, files in "
+      "{}",
+      id, args.server, args.slots, args.threads, reg.lease_seconds(), options.heartbeat.count(),
+      work.string());
 
   std::mutex idle_mutex;
   auto last_busy = Clock::now();
@@ -140,8 +144,13 @@ void register_serve_command(CLI::App& app) {
   args->server = env && *env ? env : "127.0.0.1:50051";
   cmd->add_option("--server", args->server, "Server address HOST:PORT (env GRANULAR_SERVER)")
       ->capture_default_str();
-  cmd->add_option("--slots", args->slots, "Runs at a time (one core each)")
+  cmd->add_option("--slots", args->slots, "Runs at a time (each on --threads cores)")
       ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads,
+                  "Threads of the contact solver per run: slots x threads should not exceed the "
+                  "cores (docs/performance.md, parallel solve)")
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   cmd->add_option("--work", args->work, "Folder for the runs' local files (default: a temp dir)");
   cmd->add_option("--id", args->id, "Worker id (default: host-pid-random)");

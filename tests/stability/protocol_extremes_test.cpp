@@ -113,11 +113,11 @@ CaseResult run_case(const std::string& name, const std::string& settings, const 
 }
 
 // Elongation up to 10. The engine needs every grain narrower than half the period, and the
-// deposition makes the period at least 2.2 times the longest grain; the barostat shrinks it by
-// 10-30 % in compression, so a sample whose period is set by that floor (S = 0.5 below ~600
-// grains: longest 15) can end with the broad phase's refusal (DegenerateContacts,
-// PeriodShrinkingBelowTwiceAGrainEndsWithAClearError). Reduced: S = 0 (longest 10), 200
-// grains, period ~30; full: S = 0.5, 1000 grains, period 47 against a longest grain of 15.
+// deposition makes the period at least 3 times the longest grain, room for the 10-30 % the
+// barostat shrinks it by in compression (a period shrinking below that ends with the broad
+// phase's refusal: DegenerateContacts, PeriodShrinkingBelowTwiceAGrainEndsWithAClearError).
+// Reduced: S = 0 (longest 10), 200 grains, period ~30; full: S = 0.5, 1000 grains, period 47
+// against a longest grain of 15.
 TEST(ProtocolExtremes, ElongationTen) {
   RunParams p = base_params();
   p.size_span = sized(0.0, 0.5);

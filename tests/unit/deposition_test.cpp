@@ -268,7 +268,7 @@ TEST(Deposition, SuggestedPeriod) {
   EXPECT_NEAR(suggested_period(grains, 4.0), 2.0 * std::sqrt(area / 0.8), 1e-9);
   // A few grains: the longest one sets the period.
   const std::vector<GrainDraw> few{{1.0, 5.0}, {0.5, 1.0}};
-  EXPECT_DOUBLE_EQ(suggested_period(few), 11.0);
+  EXPECT_DOUBLE_EQ(suggested_period(few), 15.0);  // 3 times the longest
   EXPECT_THROW(suggested_period({}), std::invalid_argument);
   EXPECT_THROW(suggested_period(few, 0.0), std::invalid_argument);
 }
