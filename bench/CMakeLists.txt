@@ -25,3 +25,8 @@ target_compile_options(analysis_bench PRIVATE ${GRANULAR_WARNINGS})
 add_executable(accuracy_sweep accuracy_sweep.cpp pareto_plot.cpp steady_window.cpp)
 target_link_libraries(accuracy_sweep PRIVATE solver CLI11::CLI11)
 target_compile_options(accuracy_sweep PRIVATE ${GRANULAR_WARNINGS})
+
+# The full paper run's cost, extrapolated from a few measured steps (docs/performance.md).
+add_executable(paper_run_estimate paper_run_estimate.cpp)
+target_link_libraries(paper_run_estimate PRIVATE bench_support CLI11::CLI11)
+target_compile_options(paper_run_estimate PRIVATE ${GRANULAR_WARNINGS})

@@ -240,9 +240,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Time against error of the solver settings on a reference scene"};
   Scene sc;
   std::string out_dir = "accuracy-run", cases = "A,B";
-  std::string dts = "5e-4,1e-3,2e-3,4e-3,8e-3", tols = "1e-2,1e-3,1.666e-4,1e-5",
+  std::string dts = "1e-3,2e-3,4e-3,8e-3,1.6e-2", tols = "1e-2,1e-3,1.666e-4,1e-5",
               caps = "30,100,300", extra = "4e-3:1e-3:10000,8e-3:1e-3:10000,8e-3:1e-2:10000";
-  std::string ref = "5e-4:1e-6:100000";
+  std::string ref = "1e-3:1e-6:100000";
   int jobs = 2;
   app.add_option("--out", out_dir, "Folder for the results")->capture_default_str();
   app.add_option("--cases", cases, "Shape cases, comma separated")->capture_default_str();

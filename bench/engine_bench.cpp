@@ -179,6 +179,32 @@ void BM_DisksOnlyDetection(benchmark::State& state) {
 }
 BENCHMARK(BM_DisksOnlyDetection)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// Contacts that persist from one step to the next start from their last impulse (the warm
+// start): the same sheared state stepped with the scene's warm start and with none, NLGS sweeps
+// per step and solve time compared.
+void BM_WarmStart(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const bool warm = state.range(1) != 0;
+  BoxScene scene = dense_sheared_packing({n});
+  Settings s = scene.world.settings();
+  if (!warm) s.warm_start_scale = 0.0;
+  scene.world.set_settings(s);
+  double iterations = 0.0, solve = 0.0, steps = 0.0;
+  for (auto _ : state) {
+    const StepReport r = scene.world.step();
+    iterations += r.iterations;
+    solve += r.seconds_solve;
+    ++steps;
+  }
+  state.counters["nlgs_iterations"] = iterations / steps;
+  state.counters["solve_ms_per_step"] = 1e3 * solve / steps;
+}
+BENCHMARK(BM_WarmStart)
+    ->Args({1000, 1})
+    ->Args({1000, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+
 // Output data (contact points and forces) is assembled only when asked: its cost per call,
 // to set beside a step's.
 void BM_ContactRecords(benchmark::State& state) {

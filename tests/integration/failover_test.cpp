@@ -65,7 +65,9 @@ TEST_F(FailoverTest, KilledWorkersRunResumesFromItsCheckpointOnAnother) {
       << get_run(run_id).ShortDebugString();
   ASSERT_LT(strain_at_kill, target) << "the run ended before it could be killed";
   first.kill9();
-  Process& second = start_worker("w2");
+  // The second worker sweeps on two threads: a checkpoint carries no thread count, and a run
+  // resumed on another count goes on (within the solver tolerance of the first one's path).
+  Process& second = start_worker("w2", {"--threads", "2"});
 
   const v1::StudyRecord study = wait_study_ended(submitted.study().id(), 180s);
   EXPECT_EQ(study.state(), v1::RUN_STATE_SUCCEEDED);
@@ -78,6 +80,7 @@ TEST_F(FailoverTest, KilledWorkersRunResumesFromItsCheckpointOnAnother) {
   const std::string log = second.output();
   EXPECT_NE(log.find(run_id + " (A-S0.000-seed1): leased, attempt 2, resuming"), std::string::npos)
       << log;
+  EXPECT_NE(log.find("1 slot(s) of 2 thread(s)"), std::string::npos) << log;
   std::smatch m;
   const std::regex resumed(run_id + R"( \(A-S0\.000-seed1\): resumed at strain ([0-9.]+))");
   ASSERT_TRUE(std::regex_search(log, m, resumed)) << log;

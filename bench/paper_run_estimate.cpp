@@ -1,0 +1,64 @@
+// The cost of the paper's full run (10 000 grains to 400 % strain at I = 1e-3), measured for a
+// few steps of a dense sheared packing with the given solver settings and extrapolated:
+//
+//   ./build/bench/paper_run_estimate --dt 2e-3 --tol 1.666e-4 --cap 10000 --threads 2
+//
+// The packing is the benchmarks' (bench/dense_packing.hpp: S = 0.5, elongation 1 to 5 growing
+// with size, mu 0.4, sheared at I = 1e-3), prepared once and cached. The shear rate is
+// gamma_dot = I sqrt(P / rho) / <d> = I in the packing's units, so the run takes
+// strain / (I dt) steps; the estimate is that count times the measured seconds per step.
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "bench/dense_packing.hpp"
+
+using namespace granular;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Extrapolated wall time of a full run from a few measured steps"};
+  int grains = 10000, threads = 1, steps = 5, cap = 10000;
+  double dt = 2e-3, tol = 1.666e-4, strain = 4.0, inertial = 1e-3;
+  app.add_option("--grains", grains, "Grains of the packing")->capture_default_str();
+  app.add_option("--dt", dt, "Time step")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--tol", tol, "NLGS tolerance")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--cap", cap, "NLGS sweep cap")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  app.add_option("--threads", threads, "Threads of the sweep")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--steps", steps, "Steps measured")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--strain", strain, "Target strain")->capture_default_str();
+  app.add_option("--inertial", inertial, "Inertial number")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  BoxScene scene = bench::dense_sheared_packing({grains});
+  World& w = scene.world;
+  Settings s = w.settings();
+  s.time_step = dt;
+  s.tolerance = tol;
+  s.max_iterations = cap;
+  w.set_settings(s);
+  w.set_threads(threads);
+  w.step();  // the first step after a change of settings is not typical: not counted
+  double seconds = 0.0, sweeps = 0.0, capped = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const StepReport r = w.step();
+    seconds += r.seconds_total;
+    sweeps += r.iterations;
+    capped += r.converged ? 0.0 : 1.0;
+  }
+  const double per_step = seconds / steps;
+  const double total_steps = strain / (inertial * dt);
+  std::printf(
+      "%d grains, dt %.3g, tol %.3g, cap %d, %d thread(s): %.3f s/step, %.0f sweeps/step, "
+      "%.0f %% of the measured steps at the cap; %.3g steps to strain %.3g at I %.3g: %.1f h "
+      "(%.1f days)\n",
+      grains, dt, tol, cap, threads, per_step, sweeps / steps, 100.0 * capped / steps, total_steps,
+      strain, inertial, per_step * total_steps / 3600.0, per_step * total_steps / 86400.0);
+  return 0;
+}
