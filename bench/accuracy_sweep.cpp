@@ -242,8 +242,9 @@ int main(int argc, char** argv) {
   std::string out_dir = "accuracy-run", cases = "A,B";
   std::string dts = "1e-3,2e-3,4e-3,8e-3,1.6e-2", tols = "1e-2,1e-3,1.666e-4,1e-5",
               caps = "30,100,300", extra = "4e-3:1e-3:10000,8e-3:1e-3:10000,8e-3:1e-2:10000";
-  std::string ref = "1e-3:1e-6:100000";
+  std::string ref = "2e-3:1e-5:10000";
   int jobs = 2;
+  bool report_only = false;
   app.add_option("--out", out_dir, "Folder for the results")->capture_default_str();
   app.add_option("--cases", cases, "Shape cases, comma separated")->capture_default_str();
   app.add_option("--particles", sc.particles, "Grains per sample")
@@ -274,6 +275,8 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", jobs, "Runs side by side (one thread each)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  app.add_flag("--report-only", report_only,
+               "Run nothing: compare and plot the runs already in OUT/runs.csv");
   CLI11_PARSE(app, argc, argv);
   if (!(sc.window_from < sc.strain)) {
     spdlog::error("--window-from {} must be below --strain {}", sc.window_from, sc.strain);
@@ -332,7 +335,15 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
   const std::string scene = scene_id(sc);
   const fs::path runs_file = out / "runs.csv";
-  std::vector<Result> results = load_runs(runs_file, scene);
+  // Rows of earlier invocations count for the settings of this one only, and which of them is
+  // the reference is this invocation's choice.
+  std::vector<Result> results;
+  for (Result& r : load_runs(runs_file, scene))
+    for (const Setting& s : settings)
+      if (s.key() == r.setting.key()) {
+        r.setting.reference = s.reference;
+        results.push_back(r);
+      }
   auto done = [&](const std::string& c, const Setting& s) {
     for (const Result& r : results)
       if (r.shape_case == c && r.setting.key() == s.key()) return true;
@@ -342,7 +353,7 @@ int main(int argc, char** argv) {
 
   // The compressed samples first (one per case, side by side), then the queue of shears.
   std::map<std::string, std::string> samples;
-  {
+  if (!report_only) {
     std::mutex m;
     std::vector<std::thread> prep;
     std::vector<std::string> errors;
@@ -371,7 +382,7 @@ int main(int argc, char** argv) {
   // References first: the comparison needs them, and they are the longest runs.
   for (const Setting& s : settings)
     for (const std::string& c : sc.cases)
-      if (!done(c, s)) queue.push_back({c, s});
+      if (!done(c, s) && !report_only) queue.push_back({c, s});
   spdlog::info("scene {}: {} settings x {} cases, {} runs to go ({} done before)", scene,
                settings.size(), sc.cases.size(), queue.size(), results.size());
   std::atomic<std::size_t> next{0};
@@ -467,7 +478,9 @@ int main(int argc, char** argv) {
      << sc.window_from << ", cases";
   for (const std::string& c : sc.cases)
     md << " " << c;
-  md << ". Reference: " << settings.front().label() << ".\n\n";
+  Setting reference_setting = settings.front();
+  reference_setting.reference = false;  // the label without its "(reference)"
+  md << ". Reference: " << reference_setting.label() << ".\n\n";
   md << "| case | reference q/p | reference nu | 2 se(q/p) | 2 se(nu) |\n| --- | ---: | ---: | "
         "---: | ---: |\n";
   for (const std::string& c : sc.cases)
