@@ -128,10 +128,11 @@ std::string compressed_sample(const Scene& sc, const std::string& shape_case, co
 }
 
 Result shear_with(const Scene& sc, const std::string& shape_case, const std::string& sample,
-                  const Setting& st) {
+                  const Setting& st, int threads) {
   std::istringstream in(sample);
   SimpleShear run = SimpleShear::load_checkpoint(in, params_for(sc, shape_case));
   run.retune_solver(st.dt, st.tol, st.cap);
+  run.set_threads(threads);
   const RunStats before = run.world().stats();
   const auto t0 = std::chrono::steady_clock::now();
   run.shear({});
@@ -243,7 +244,7 @@ int main(int argc, char** argv) {
   std::string dts = "1e-3,2e-3,4e-3,8e-3,1.6e-2", tols = "1e-2,1e-3,1.666e-4,1e-5",
               caps = "30,100,300", extra = "4e-3:1e-3:10000,8e-3:1e-3:10000,8e-3:1e-2:10000";
   std::string ref = "2e-3:1e-5:10000";
-  int jobs = 2;
+  int jobs = 2, threads = 1;
   bool report_only = false;
   app.add_option("--out", out_dir, "Folder for the results")->capture_default_str();
   app.add_option("--cases", cases, "Shape cases, comma separated")->capture_default_str();
@@ -274,6 +275,10 @@ int main(int argc, char** argv) {
   app.add_option("--reference", ref, "The reference setting, dt:tol:cap")->capture_default_str();
   app.add_option("--jobs", jobs, "Runs side by side (one thread each)")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--threads", threads,
+                 "Threads of the solver per run (not part of a run's key: use another --out)")
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_flag("--report-only", report_only,
                "Run nothing: compare and plot the runs already in OUT/runs.csv");
@@ -395,7 +400,8 @@ int main(int argc, char** argv) {
         const Job& job = queue[k];
         spdlog::info("case {}, {}: shearing", job.shape_case, job.setting.label());
         try {
-          const Result r = shear_with(sc, job.shape_case, samples.at(job.shape_case), job.setting);
+          const Result r =
+              shear_with(sc, job.shape_case, samples.at(job.shape_case), job.setting, threads);
           std::lock_guard lock(write_mutex);
           std::ofstream(runs_file, std::ios::app) << run_line(scene, r) << "\n";
           results.push_back(r);
