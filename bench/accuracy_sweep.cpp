@@ -177,6 +177,8 @@ std::string run_line(const std::string& scene, const Result& r) {
   return b;
 }
 
+Result parse_run(const std::vector<std::string>& fields);
+
 // Rows of an earlier invocation for the same scene.
 std::vector<Result> load_runs(const fs::path& file, const std::string& scene) {
   std::vector<Result> out;
@@ -189,23 +191,31 @@ std::vector<Result> load_runs(const fs::path& file, const std::string& scene) {
     for (std::string cell; std::getline(ss, cell, ',');)
       f.push_back(cell);
     if (f.size() != 19 || f[0] != scene) continue;
-    Result r;
-    r.shape_case = f[1];
-    r.setting.dt = std::stod(f[2]);
-    r.setting.tol = std::stod(f[3]);
-    r.setting.cap = std::stoi(f[4]);
-    r.setting.reference = f[5] == "1";
-    r.wall_s = std::stod(f[6]);
-    r.steps = std::stoll(f[7]);
-    r.iterations_per_step = std::stod(f[8]);
-    r.cap_fraction = std::stod(f[9]);
-    r.pen_mean = std::stod(f[10]);
-    r.pen_max = std::stod(f[11]);
-    r.qp = {std::stod(f[12]), std::stod(f[13]), std::stod(f[14]), std::stoi(f[18])};
-    r.nu = {std::stod(f[15]), std::stod(f[16]), std::stod(f[17]), std::stoi(f[18])};
-    out.push_back(r);
+    try {
+      out.push_back(parse_run(f));
+    } catch (const std::exception&) {
+      spdlog::warn("{}: skipping an unreadable row: {}", file.string(), line);
+    }
   }
   return out;
+}
+
+Result parse_run(const std::vector<std::string>& f) {
+  Result r;
+  r.shape_case = f[1];
+  r.setting.dt = std::stod(f[2]);
+  r.setting.tol = std::stod(f[3]);
+  r.setting.cap = std::stoi(f[4]);
+  r.setting.reference = f[5] == "1";
+  r.wall_s = std::stod(f[6]);
+  r.steps = std::stoll(f[7]);
+  r.iterations_per_step = std::stod(f[8]);
+  r.cap_fraction = std::stod(f[9]);
+  r.pen_mean = std::stod(f[10]);
+  r.pen_max = std::stod(f[11]);
+  r.qp = {std::stod(f[12]), std::stod(f[13]), std::stod(f[14]), std::stoi(f[18])};
+  r.nu = {std::stod(f[15]), std::stod(f[16]), std::stod(f[17]), std::stoi(f[18])};
+  return r;
 }
 
 std::vector<double> parse_list(const std::string& s) {

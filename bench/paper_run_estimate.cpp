@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Extrapolated wall time of a full run from a few measured steps"};
   int grains = 10000, threads = 1, steps = 5, cap = 10000;
   double dt = 2e-3, tol = 1.666e-4, strain = 4.0, inertial = 1e-3;
-  app.add_option("--grains", grains, "Grains of the packing")->capture_default_str();
+  app.add_option("--grains", grains, "Grains of the packing")
+      ->check(CLI::Range(100, 200000))
+      ->capture_default_str();
   app.add_option("--dt", dt, "Time step")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--tol", tol, "NLGS tolerance")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--cap", cap, "NLGS sweep cap")
@@ -32,8 +34,12 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "Steps measured")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  app.add_option("--strain", strain, "Target strain")->capture_default_str();
-  app.add_option("--inertial", inertial, "Inertial number")->capture_default_str();
+  app.add_option("--strain", strain, "Target strain")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--inertial", inertial, "Inertial number")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   BoxScene scene = bench::dense_sheared_packing({grains});

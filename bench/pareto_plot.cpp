@@ -77,44 +77,27 @@ std::string pareto_svg(const std::vector<ParetoPoint>& points, const ParetoPlotT
   w.open("rect").attr("width", W).attr("height", H).attr("fill", "white").close();
   w.open("text").attr("class", "title").attr("x", left).attr("y", 28).text(text.title).close();
   // Grid lines at each decade (and 2, 5 between), labels at the decades.
-  for (double d = x0; d <= x1 * 1.0001; d *= 10.0)
-    for (double m : {1.0, 2.0, 5.0}) {
-      const double t = d * m;
-      if (t > x1 * 1.0001) break;
-      w.open("line")
-          .attr("class", "grid")
-          .attr("x1", X(t))
-          .attr("x2", X(t))
-          .attr("y1", top)
-          .attr("y2", top + ph)
-          .close();
-      if (m == 1.0)
-        w.open("text")
-            .attr("x", X(t))
-            .attr("y", top + ph + 18)
-            .attr("text-anchor", "middle")
-            .text(svg::format_number(t, 6))
-            .close();
-    }
-  for (double d = y0; d <= y1 * 1.0001; d *= 10.0)
-    for (double m : {1.0, 2.0, 5.0}) {
-      const double e = d * m;
-      if (e > y1 * 1.0001) break;
-      w.open("line")
-          .attr("class", "grid")
-          .attr("x1", left)
-          .attr("x2", left + pw)
-          .attr("y1", Y(e))
-          .attr("y2", Y(e))
-          .close();
-      if (m == 1.0)
-        w.open("text")
-            .attr("x", left - 8)
-            .attr("y", Y(e) + 4)
-            .attr("text-anchor", "end")
-            .text(svg::format_number(e, 9))
-            .close();
-    }
+  auto ticks = [](double lo, double hi, auto&& tick) {
+    for (double d = lo; d <= hi * 1.0001; d *= 10.0)
+      for (double m : {1.0, 2.0, 5.0}) {
+        if (d * m > hi * 1.0001) break;
+        tick(d * m, m == 1.0);
+      }
+  };
+  ticks(x0, x1, [&](double t, bool decade) {
+    w.open("line").attr("class", "grid").attr("x1", X(t)).attr("x2", X(t)).attr("y1", top);
+    w.attr("y2", top + ph).close();
+    if (!decade) return;
+    w.open("text").attr("x", X(t)).attr("y", top + ph + 18).attr("text-anchor", "middle");
+    w.text(svg::format_number(t, 6)).close();
+  });
+  ticks(y0, y1, [&](double e, bool decade) {
+    w.open("line").attr("class", "grid").attr("x1", left).attr("x2", left + pw).attr("y1", Y(e));
+    w.attr("y2", Y(e)).close();
+    if (!decade) return;
+    w.open("text").attr("x", left - 8).attr("y", Y(e) + 4).attr("text-anchor", "end");
+    w.text(svg::format_number(e, 9)).close();
+  });
   w.open("rect")
       .attr("class", "axis")
       .attr("x", left)

@@ -67,8 +67,10 @@ void PartitionedNlgs::partition(std::span<const SolverBody> bodies, std::span<co
   const double bin_width = extent / double(bins);
   bin_.resize(nb);
   for (std::size_t b = 0; b < nb; ++b) {
+    // A non-finite x (a diverged body) must not index out of range: it goes to bin 0.
     const double u = std::floor((body_x[b] - x0) / bin_width);
-    bin_[b] = static_cast<std::uint32_t>(std::clamp(u, 0.0, double(bins - 1)));
+    bin_[b] =
+        std::isfinite(u) ? static_cast<std::uint32_t>(std::clamp(u, 0.0, double(bins - 1))) : 0u;
   }
   auto ordinary = [&](std::uint32_t b) { return body_kind[b] == 0 && !fixed(bodies[b]); };
   weight_.assign(bins, 0);
@@ -234,6 +236,11 @@ NlgsResult PartitionedNlgs::solve(std::span<SolverBody> bodies, std::span<Solver
                                 std::to_string(bodies.size()) + " bodies, " +
                                 std::to_string(row_x.size()) + " x for " +
                                 std::to_string(rows.size()) + " rows");
+  for (std::size_t b = 0; b < body_kind.size(); ++b)
+    if (body_kind[b] != 0 && body_kind[b] != kBodySpread)
+      throw std::invalid_argument("partitioned NLGS: body " + std::to_string(b) + " has kind " +
+                                  std::to_string(int(body_kind[b])) +
+                                  " (0 or kBodySpread expected)");
   NlgsResult result;
   if (rows.empty()) {
     result.converged = true;

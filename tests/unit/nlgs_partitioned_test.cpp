@@ -110,6 +110,10 @@ TEST(PartitionedNlgs, SharedFixedFloorWithoutPeriodGivesTheExactImpulses) {
   EXPECT_EQ(bodies[0].vy, 0.0);
   EXPECT_THROW(solver.solve(bodies, rows, std::vector<double>(3), kind, row_x, 0.0, 0.0, s),
                std::invalid_argument);
+  std::vector<std::uint8_t> bad_kind = kind;
+  bad_kind[1] = kBodyFixed;  // fixed bodies are found from their masses, not told
+  EXPECT_THROW(solver.solve(bodies, rows, body_x, bad_kind, row_x, 0.0, 0.0, s),
+               std::invalid_argument);
 }
 
 // A dense, elongated packing between a fixed floor and a top wall free in y, periodic in x.
