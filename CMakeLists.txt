@@ -36,8 +36,15 @@ find_package(SQLite3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(gRPC CONFIG REQUIRED)
 
+# The libraries from the bottom up; each folder links only what lies below it
+# (docs/architecture.md).
+add_subdirectory(geometry)
+add_subdirectory(engine)
+add_subdirectory(analysis)
+add_subdirectory(picture)
+add_subdirectory(protocol)
 add_subdirectory(proto)
-add_subdirectory(solver)
+add_subdirectory(study)
 add_subdirectory(db)
 add_subdirectory(archive)
 add_subdirectory(worker)

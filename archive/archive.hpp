@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "solver/frame.hpp"
-#include "solver/simple_shear.hpp"
+#include "analysis/frame.hpp"
+#include "protocol/run_results.hpp"
 
 namespace granular::archive {
 
@@ -36,7 +36,7 @@ struct ArchiveHeader {
   std::string software_version;  // the project version that wrote the archive
   std::string study_json;        // the study message in protobuf's JSON form
   std::string run_name;
-  std::string params_hash;  // canonical hash of the run parameters (proto/study_runs.hpp)
+  std::string params_hash;  // canonical hash of the run parameters (study/study_runs.hpp)
   std::string params_text;  // the canonical text that was hashed
   int particles = 0;
   double size_span = 0.0;

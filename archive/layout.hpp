@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/simple_shear.hpp"
+#include "protocol/simple_shear.hpp"
 
 namespace granular::archive::layout {
 

@@ -1,5 +1,6 @@
 add_library(bench_support STATIC dense_packing.cpp)
-target_link_libraries(bench_support PUBLIC solver)
+target_include_directories(bench_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_support PUBLIC granular_protocol)
 target_compile_options(bench_support PRIVATE ${GRANULAR_WARNINGS})
 
 # engine_bench has its own main (logging set-up); the others use benchmark_main.
@@ -10,7 +11,7 @@ target_compile_options(engine_bench PRIVATE ${GRANULAR_WARNINGS})
 foreach(name broad_phase_bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
     add_executable(${name} ${name}.cpp)
-    target_link_libraries(${name} PRIVATE solver benchmark::benchmark benchmark::benchmark_main)
+    target_link_libraries(${name} PRIVATE granular_engine benchmark::benchmark benchmark::benchmark_main)
     target_compile_options(${name} PRIVATE ${GRANULAR_WARNINGS})
   endif()
 endforeach()
@@ -22,8 +23,8 @@ target_link_libraries(analysis_bench PRIVATE bench_support benchmark::benchmark
 target_compile_options(analysis_bench PRIVATE ${GRANULAR_WARNINGS})
 
 # The time-versus-error harness (docs/accuracy.md): its own main, CLI11 for the options.
-add_executable(accuracy_sweep accuracy_sweep.cpp pareto_plot.cpp steady_window.cpp)
-target_link_libraries(accuracy_sweep PRIVATE solver CLI11::CLI11)
+add_executable(accuracy_sweep accuracy_sweep.cpp steady_window.cpp)
+target_link_libraries(accuracy_sweep PRIVATE bench_support granular_picture CLI11::CLI11)
 target_compile_options(accuracy_sweep PRIVATE ${GRANULAR_WARNINGS})
 
 # The full paper run's cost, extrapolated from a few measured steps (docs/performance.md).

@@ -36,10 +36,10 @@
 #include <thread>
 #include <vector>
 
-#include "bench/pareto_plot.hpp"
+#include "picture/pareto_plot.hpp"
 #include "bench/steady_window.hpp"
-#include "solver/simple_shear.hpp"
-#include "solver/svg_writer.hpp"
+#include "protocol/simple_shear.hpp"
+#include "picture/svg_writer.hpp"
 
 namespace fs = std::filesystem;
 using namespace granular;

@@ -13,9 +13,10 @@
 #include <vector>
 
 #include "bench/dense_packing.hpp"
-#include "solver/connectivity.hpp"
-#include "solver/frame_analysis.hpp"
-#include "solver/stress.hpp"
+#include "protocol/capture_frame.hpp"
+#include "protocol/world_connectivity.hpp"
+#include "analysis/frame_analysis.hpp"
+#include "protocol/world_stress.hpp"
 
 namespace granular::bench {
 namespace {

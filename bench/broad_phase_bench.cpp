@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "solver/broad_phase.hpp"
+#include "engine/broad_phase.hpp"
 
 namespace granular {
 namespace {

@@ -1,7 +1,7 @@
 // Dense, sheared packings for the benchmarks, prepared once per process and copied per use.
 #pragma once
 
-#include "solver/box_scene.hpp"
+#include "engine/box_scene.hpp"
 
 namespace granular::bench {
 

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "solver/simple_shear.hpp"
+#include "protocol/simple_shear.hpp"
 
 namespace granular::bench {
 

@@ -16,7 +16,7 @@
 #include "client/result_commands.hpp"
 #include "client/rpc_error.hpp"
 #include "client/table.hpp"
-#include "proto/study_json.hpp"
+#include "study/study_json.hpp"
 
 namespace granular::client {
 

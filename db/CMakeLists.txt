@@ -9,6 +9,6 @@ add_library(granular_db
   store.cpp
   study_store.cpp
 )
-target_include_directories(granular_db PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(granular_db PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_db PUBLIC SQLite::SQLite3 PRIVATE spdlog::spdlog)
 target_compile_options(granular_db PRIVATE ${GRANULAR_WARNINGS})

@@ -141,7 +141,7 @@ struct HeartbeatReply {
   std::int64_t lease_expires_at = 0;  // the new expiry when lease_ok
 };
 
-// One time-series row; the fields of SeriesRow (solver/simple_shear.hpp).
+// One time-series row; the fields of SeriesRow (protocol/simple_shear.hpp).
 struct MetricRow {
   std::int64_t step = 0;
   double strain = 0.0, time = 0.0;

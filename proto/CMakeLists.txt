@@ -1,12 +1,8 @@
-# The service's messages (protobuf), and the study: its JSON form, validation, expansion into
-# runs and the canonical run hash. Consumers include "granular/v1/study.pb.h" (generated) and
-# "proto/study_json.hpp", "proto/study_validation.hpp", "proto/study_runs.hpp".
-add_library(granular_proto
-  sha256.cpp
-  study_json.cpp
-  study_runs.cpp
-  study_validation.cpp
-)
+# The service's messages, generated from the .proto files of this folder (the only sources
+# here): the study message (granular/v1/study.proto) and the gRPC services
+# (granular/v1/service.proto) with the google.rpc error model they send. Consumers include
+# "granular/v1/study.pb.h", "granular/v1/service.pb.h" and "granular/v1/service.grpc.pb.h".
+add_library(granular_proto STATIC)
 
 # Generates ${CMAKE_CURRENT_BINARY_DIR}/granular/v1/study.pb.{h,cc} (the path of the .proto
 # below this folder, which is protoc's import root) and adds them to the target.
@@ -18,18 +14,9 @@ protobuf_generate(
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}
 )
 
-# The repository root ("proto/...", "solver/run_params.hpp"), and the generated headers as
-# system headers so that our warning flags do not apply to them.
-target_include_directories(granular_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+# The generated headers as system headers, so that our warning flags do not apply to them.
 target_include_directories(granular_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(granular_proto
-  PUBLIC protobuf::libprotobuf
-  PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto
-)
-
-# Our warnings on the hand-written sources only; generated code is protoc's business.
-set_source_files_properties(sha256.cpp study_json.cpp study_runs.cpp study_validation.cpp
-  PROPERTIES COMPILE_OPTIONS "${GRANULAR_WARNINGS}")
+target_link_libraries(granular_proto PUBLIC protobuf::libprotobuf)
 
 # The gRPC services (granular/v1/service.proto) and the google.rpc error model they send.
 # Generated: service.pb.{h,cc}, service.grpc.pb.{h,cc}, google/rpc/*.pb.{h,cc}.

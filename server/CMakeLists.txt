@@ -1,5 +1,5 @@
 # The study server `granular-server`: StudyService and WorkerService over the store (db/), the
-# artifact files, the archives (archive/) and the analysis library (solver/).
+# artifact files, the archives (archive/), the analysis (analysis/) and its pictures (picture/).
 add_library(granular_server_lib STATIC
   artifact_store.cpp
   frame_queries.cpp
@@ -9,9 +9,9 @@ add_library(granular_server_lib STATIC
   study_service.cpp
   worker_service.cpp
 )
-target_include_directories(granular_server_lib PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(granular_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_server_lib PUBLIC
-  granular_service_proto granular_db granular_archive granular_analysis_json solver
+  granular_study granular_db granular_archive granular_picture
   gRPC::grpc++ nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(granular_server_lib PRIVATE ${GRANULAR_WARNINGS})
 

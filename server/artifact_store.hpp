@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-#include "proto/sha256.hpp"
+#include "study/sha256.hpp"
 
 namespace granular::server {
 

@@ -5,10 +5,10 @@
 
 #include "archive/archive.hpp"
 #include "db/errors.hpp"
-#include "proto/study_error.hpp"
-#include "solver/analysis_json.hpp"
-#include "solver/frame_analysis.hpp"
-#include "solver/frame_picture.hpp"
+#include "study/study_error.hpp"
+#include "analysis/analysis_json.hpp"
+#include "analysis/frame_analysis.hpp"
+#include "picture/frame_picture.hpp"
 
 namespace granular::server {
 

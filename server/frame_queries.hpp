@@ -1,6 +1,6 @@
 // Microstructure and pictures of archived frames: the server opens a run's HDF5 archive, picks
-// the frame the request names and runs the analysis library (solver/frame_analysis.hpp) or the
-// picture writer (solver/frame_picture.hpp) on it.
+// the frame the request names and runs the analysis library (analysis/frame_analysis.hpp) or the
+// picture writer (picture/frame_picture.hpp) on it.
 #pragma once
 
 #include <filesystem>

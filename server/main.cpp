@@ -1,4 +1,4 @@
-// granular-server: the study service (DESIGN.md section 5). Keeps studies, the run queue and
+// granular-server: the study service (docs/service.md). Keeps studies, the run queue and
 // results in DATA/granular.db (SQLite) and the runs' files in DATA/artifacts; clients use
 // StudyService, workers WorkerService, both on one address (loopback unless told otherwise).
 // gRPC health checking and server reflection are on, so grpc_health_probe and grpcurl work.

@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "proto/metric_row.hpp"
+#include "study/metric_row.hpp"
 
 namespace granular::server {
 

@@ -8,7 +8,7 @@
 #include "db/errors.hpp"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
-#include "proto/study_error.hpp"
+#include "study/study_error.hpp"
 
 namespace granular::server {
 

@@ -7,9 +7,9 @@
 #include <map>
 
 #include "db/errors.hpp"
-#include "proto/study_json.hpp"
-#include "proto/study_runs.hpp"
-#include "proto/study_validation.hpp"
+#include "study/study_json.hpp"
+#include "study/study_runs.hpp"
+#include "study/study_validation.hpp"
 #include "server/clock.hpp"
 #include "server/frame_queries.hpp"
 #include "server/proto_mapping.hpp"

@@ -74,6 +74,7 @@ grpc::Status WorkerServiceImpl::ClaimRun(grpc::ServerContext*, const v1::ClaimRu
     a->set_size_span(lease->size_span);
     a->set_seed(lease->seed);
     a->set_params_hash(lease->params_hash);
+    a->set_params_text(lease->params_text);
     a->set_attempt(lease->attempt);
     a->set_has_checkpoint(lease->checkpoint.has_value() &&
                           std::filesystem::exists(lease->checkpoint->path));

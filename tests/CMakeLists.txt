@@ -2,41 +2,64 @@ include(GoogleTest)
 # The pictures' tests parse the SVG output as XML.
 find_package(tinyxml2 REQUIRED)
 
-# One executable per test file. Files under unit/ carry the ctest label "unit", files under
-# physics/ the label "physics" (exact or analytic references of the engine).
-function(granular_add_tests dir label)
+# Unit tests mirror the libraries: tests/LIB/ holds the tests of library LIB, built into one
+# executable LIB_test linked with the libraries named here, label "unit".
+function(granular_unit_tests dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  add_executable(${dir}_test ${sources})
+  target_include_directories(${dir}_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${dir}_test PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_options(${dir}_test PRIVATE ${GRANULAR_WARNINGS})
+  gtest_discover_tests(${dir}_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# The layering of the libraries, checked on the include lines of the sources.
+granular_unit_tests(architecture)
+target_compile_definitions(architecture_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+granular_unit_tests(geometry granular_geometry)
+granular_unit_tests(engine granular_engine)
+# Analysis tests capture frames of small live worlds (protocol/capture_frame.hpp).
+granular_unit_tests(analysis granular_analysis granular_protocol)
+granular_unit_tests(picture granular_picture granular_protocol tinyxml2::tinyxml2)
+granular_unit_tests(protocol granular_protocol)
+granular_unit_tests(study granular_study)
+granular_unit_tests(db granular_db)
+granular_unit_tests(archive granular_archive granular_protocol)
+granular_unit_tests(client granular_client_lib)
+# The server's and the worker's libraries in process (tests/support/in_process_server.hpp).
+granular_unit_tests(server granular_server_lib)
+granular_unit_tests(worker granular_worker_lib granular_server_lib)
+# The harness pieces live in bench/ (no library of their own): compiled into their test.
+granular_unit_tests(bench granular_protocol granular_picture tinyxml2::tinyxml2)
+target_sources(bench_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/steady_window.cpp)
+
+# Scenes with exact or analytic references (label "physics"), and the engine driven where it
+# could break (label "stability": CI runs the reduced sizes; GRANULAR_STABILITY_FULL=1 in the
+# environment runs the full ones). One executable per file: each is a scene of its own.
+function(granular_scene_tests dir label)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE solver GTest::gtest GTest::gtest_main tinyxml2::tinyxml2)
-    foreach(lib granular_proto granular_db granular_archive granular_analysis_json)
-      if(TARGET ${lib})
-        target_link_libraries(${name} PRIVATE ${lib})
-      endif()
-    endforeach()
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} PRIVATE granular_protocol granular_study GTest::gtest
+                                          GTest::gtest_main)
     target_compile_options(${name} PRIVATE ${GRANULAR_WARNINGS})
     gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
 
-granular_add_tests(unit unit)
-# The harness pieces live in bench/ (no library of their own): compiled into their test.
-target_sources(accuracy_harness_test PRIVATE ${CMAKE_SOURCE_DIR}/bench/steady_window.cpp
-                                             ${CMAKE_SOURCE_DIR}/bench/pareto_plot.cpp)
-granular_add_tests(physics physics)
-# Numerical stability: the engine driven where it could break (docs/accuracy.md). CI runs the
-# reduced sizes; GRANULAR_STABILITY_FULL=1 in the environment runs the full ones.
-granular_add_tests(stability stability)
+granular_scene_tests(physics physics)
+granular_scene_tests(stability stability)
 
 # Integration tests (tests/integration/, label "integration"): the real granular-server,
 # `granular-worker serve` and granular processes on 127.0.0.1, with SQLite and HDF5 files in
 # temporary folders. The binaries' paths are compiled in, and building a test builds them. They
 # spawn simulations, so they run one at a time (RESOURCE_LOCK), never beside each other.
 add_library(granular_integration_support STATIC integration/support/harness.cpp)
-target_include_directories(granular_integration_support PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(granular_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_integration_support
-  PUBLIC granular_service_proto gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
+  PUBLIC granular_study gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
   PRIVATE SQLite::SQLite3)
 target_compile_definitions(granular_integration_support PUBLIC
   GRANULAR_SERVER_BIN="$<TARGET_FILE:granular-server>"

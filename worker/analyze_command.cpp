@@ -1,4 +1,5 @@
 #include "worker/analyze_command.hpp"
+#include "protocol/capture_frame.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -16,14 +17,14 @@
 #include <vector>
 
 #include "archive/archive.hpp"
-#include "proto/study_error.hpp"
-#include "proto/study_json.hpp"
-#include "proto/study_runs.hpp"
-#include "solver/analysis_json.hpp"
-#include "solver/frame_analysis.hpp"
-#include "solver/frame_picture.hpp"
-#include "solver/polar_plot.hpp"
-#include "solver/simple_shear.hpp"
+#include "study/study_error.hpp"
+#include "study/study_json.hpp"
+#include "study/study_runs.hpp"
+#include "analysis/analysis_json.hpp"
+#include "analysis/frame_analysis.hpp"
+#include "picture/frame_picture.hpp"
+#include "picture/polar_plot.hpp"
+#include "protocol/simple_shear.hpp"
 
 namespace granular {
 
@@ -50,7 +51,7 @@ struct AnalyzeArgs {
 };
 
 struct Input {
-  std::string name;  // the run's name (proto/study_runs.hpp run_name)
+  std::string name;  // the run's name (study/study_runs.hpp run_name)
   fs::path file;
   Frame frame;
 };

@@ -1,4 +1,5 @@
 #include "worker/leased_run.hpp"
+#include "protocol/capture_frame.hpp"
 
 #include <google/protobuf/util/json_util.h>
 #include <spdlog/spdlog.h>
@@ -14,9 +15,10 @@
 #include <vector>
 
 #include "archive/archive.hpp"
-#include "proto/study_runs.hpp"
-#include "solver/frame.hpp"
-#include "solver/simple_shear.hpp"
+#include "study/study_runs.hpp"
+#include "analysis/frame.hpp"
+#include "protocol/simple_shear.hpp"
+#include "worker/run_driver.hpp"
 #include "worker/run_report.hpp"
 
 namespace granular {
@@ -25,15 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-// The run of the study that the server means: the one with the assignment's parameter hash
-// (the study is expanded here exactly as the server expanded it).
-RunParams params_of(const v1::RunAssignment& a) {
-  for (const RunParams& p : expand_runs(a.study()))
-    if (canonical_run_hash(p) == a.params_hash()) return p;
-  throw std::invalid_argument("run " + a.run_id() + ": no run of its study has params hash " +
-                              a.params_hash());
-}
 
 // Sends what the simulation produces, off the simulation thread.
 class Reporter {
@@ -182,8 +175,22 @@ archive::ArchiveHeader header_of(const v1::RunAssignment& a, const RunParams& p)
   return h;
 }
 
-// The simulation side of one leased run.
-class LeasedRun {
+// The parameters the server stored for the run: one hash to check them, no expansion of the
+// study. The size span and seed the assignment names beside them must agree.
+RunParams params_of(const v1::RunAssignment& a) {
+  RunParams p = canonical_run_params(a.params_text(), a.params_hash());
+  if (p.size_span != a.size_span() || p.seed != a.seed())
+    throw std::invalid_argument("run " + a.run_id() + ": the assignment names S " +
+                                std::to_string(a.size_span()) + " seed " +
+                                std::to_string(a.seed()) + ", its parameters S " +
+                                std::to_string(p.size_span) + " seed " + std::to_string(p.seed));
+  return p;
+}
+
+// The simulation side of one leased run: the run driver's sink for the server. Rows and
+// uploads go through the reporter thread; the archive is written here, on the simulation
+// thread.
+class LeasedRun final : public RunSink {
  public:
   LeasedRun(ServerLink& link, const v1::RunAssignment& a, const LeasedRunOptions& options,
             const std::atomic<bool>& stop)
@@ -203,47 +210,9 @@ class LeasedRun {
   RunOutcome execute() {
     params_ = params_of(a_);
     progress_.set_target_strain(params_.target_strain);
-    if (!(a_.has_checkpoint() && resume())) {
-      if (!prepare()) return stopped_outcome();
-    }
-    ShearObserver obs;
-    auto shear_start = Clock::now();
-    const std::int64_t first_step = run_->world().stats().steps;
-    obs.on_row = [&](const SeriesRow& r) {
-      reporter_.add_row(r);
-      archive_->append_series(r);
-      const double seconds = std::chrono::duration<double>(Clock::now() - shear_start).count();
-      const double rate = seconds > 0.0 ? double(r.step - first_step) / seconds : 0.0;
-      progress_.set_phase("shearing");
-      progress_.set_strain(r.strain);
-      progress_.set_q_over_p(r.q_over_p);
-      progress_.set_solid_fraction(r.solid_fraction);
-      progress_.set_steps_per_second(rate);
-      const double left =
-          double(run_->shear_steps_total()) * (1.0 - run_->strain() / params_.target_strain);
-      progress_.set_seconds_left(rate > 0.0 ? std::max(0.0, left / rate) : 0.0);
-      reporter_.set_progress(progress_);
-    };
-    obs.on_checkpoint = [&] { checkpoint(); };
-    obs.should_stop = [&] { return should_stop(); };
-    if (!run_->shear(obs)) return stopped_outcome();
-
-    archive_->append_frame(frame_of(*run_));
-    const nlohmann::json details = run_summary(params_, a_.params_hash(), *run_);
-    archive_->write_results(run_->steady_state(), run_->compression(), details.dump());
-    archive_->finish();
-    archive_.reset();
-    progress_.set_phase("uploading");
-    progress_.set_seconds_left(0.0);
-    reporter_.set_progress(progress_);
-    reporter_.drain();  // every row reaches the server before the result
-    if (reporter_.lease_lost()) return RunOutcome::LeaseLost;
-    link_.upload(a_.run_id(), "archive", dir_ / "archive.h5");
-    v1::RunResult result = to_run_result(params_, *run_, details);
-    result.set_run_id(a_.run_id());
-    result.set_name(a_.name());
-    link_.complete(a_.run_id(), result);
-    return RunOutcome::Completed;
+    const DriveOptions options{threads_, 0, "run " + a_.run_id() + " (" + a_.name() + ")"};
+    drive_run(params_, a_.params_hash(), options, *this);
+    return outcome_;
   }
 
   // Ends the reporter without sending and removes the run's files.
@@ -254,93 +223,130 @@ class LeasedRun {
     fs::remove_all(dir_, ignored);
   }
 
- private:
-  bool should_stop() const { return stop_ || reporter_.cancelled() || reporter_.lease_lost(); }
-
-  RunOutcome stopped_outcome() {
-    if (reporter_.lease_lost()) return RunOutcome::LeaseLost;
-    if (reporter_.cancelled()) return RunOutcome::Cancelled;
-    // Asked to stop: hand the run back with what it has, for another worker to resume.
-    if (run_ && run_->phase() != ShearPhase::Built) checkpoint();
-    reporter_.drain();
-    link_.fail(a_.run_id(), "worker " + link_.worker_id() + " stopped; the run resumes from " +
-                                (run_ && run_->phase() != ShearPhase::Built
-                                     ? "its checkpoint at strain " + std::to_string(run_->strain())
-                                     : std::string("the start")));
-    return RunOutcome::Stopped;
-  }
-
-  // Picks up where the previous attempt's last checkpoint left it. False if the server's
-  // checkpoint is missing or unusable (the run then starts afresh).
-  bool resume() {
+  // Picks up where the previous attempt's last checkpoint left it. Null if there is none, or
+  // the server's checkpoint is missing or unusable (the run then starts afresh).
+  std::unique_ptr<SimpleShear> resume(const RunParams& params) override {
+    progress_.set_phase("preparing");
+    reporter_.set_progress(progress_);
+    if (!a_.has_checkpoint()) return nullptr;
     const fs::path chk = dir_ / "checkpoint", arc = dir_ / "archive.h5";
+    std::unique_ptr<SimpleShear> run;
     try {
-      if (!link_.download(a_.run_id(), "checkpoint", chk)) return false;
+      if (!link_.download(a_.run_id(), "checkpoint", chk)) return nullptr;
       std::ifstream in(chk, std::ios::binary);
-      run_ = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(in, params_));
-      run_->set_threads(threads_);
+      run = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(in, params));
     } catch (const Stopping&) {
       throw;
     } catch (const std::exception& e) {
       spdlog::warn("run {}: cannot resume from the server's checkpoint ({}); starting afresh",
                    a_.run_id(), e.what());
-      run_.reset();
-      return false;
+      return nullptr;
     }
-    const std::int64_t step = run_->world().stats().steps;
+    const std::int64_t step = run->world().stats().steps;
     if (link_.download(a_.run_id(), "archive", arc)) {
       archive_.emplace(archive::Writer::open_append(arc));
       archive_->truncate_after(step);
     } else {
       spdlog::warn("run {}: no archive beside the checkpoint; frames before strain {:.3f} are lost",
-                   a_.run_id(), run_->strain());
-      archive_.emplace(archive::Writer::create(arc, header_of(a_, params_)));
-      for (const SeriesRow& r : run_->series())
+                   a_.run_id(), run->strain());
+      archive_.emplace(archive::Writer::create(arc, header_of(a_, params)));
+      for (const SeriesRow& r : run->series())
         archive_->append_series(r);
     }
-    spdlog::info("run {} ({}): resumed at strain {:.3f}, attempt {}", a_.run_id(), a_.name(),
-                 run_->strain(), a_.attempt());
-    return true;
+    return run;
   }
 
-  // A new sample, compressed; false when stopped meanwhile.
-  bool prepare() {
-    progress_.set_phase("preparing");
-    reporter_.set_progress(progress_);
-    run_ = std::make_unique<SimpleShear>(params_);
-    run_->set_threads(threads_);
+  void on_compressing(const SimpleShear&) override {
     progress_.set_phase("compressing");
     reporter_.set_progress(progress_);
-    CompressionObserver obs;
-    obs.on_progress = [&](std::int64_t, double nu, double) {
-      progress_.set_solid_fraction(nu);
-      reporter_.set_progress(progress_);
-    };
-    obs.should_stop = [&] { return should_stop(); };
-    const CompressionReport rep = run_->compress(0, obs);
-    if (rep.stopped) return false;
-    spdlog::info("run {} ({}): compressed in {} steps, nu {:.4f}, p {:.4f}{}", a_.run_id(),
-                 a_.name(), rep.steps, rep.solid_fraction, rep.p,
-                 rep.reached ? "" : " (criteria not met within the step budget)");
+  }
+  void on_compression_progress(double solid_fraction) override {
+    progress_.set_solid_fraction(solid_fraction);
+    reporter_.set_progress(progress_);
+  }
+  void on_compressed(SimpleShear& run, const CompressionReport&) override {
     archive_.emplace(archive::Writer::create(dir_ / "archive.h5", header_of(a_, params_)));
-    archive_->append_frame(frame_of(*run_));
-    checkpoint();
-    return true;
+    archive_->append_frame(frame_of(run));
+    checkpoint(run);
+  }
+  void on_shear_start(const SimpleShear& run) override {
+    shear_start_ = Clock::now();
+    first_step_ = run.world().stats().steps;
+  }
+  void on_row(const SimpleShear& run, const SeriesRow& r) override {
+    reporter_.add_row(r);
+    archive_->append_series(r);
+    const double seconds = std::chrono::duration<double>(Clock::now() - shear_start_).count();
+    const double rate = seconds > 0.0 ? double(r.step - first_step_) / seconds : 0.0;
+    progress_.set_phase("shearing");
+    progress_.set_strain(r.strain);
+    progress_.set_q_over_p(r.q_over_p);
+    progress_.set_solid_fraction(r.solid_fraction);
+    progress_.set_steps_per_second(rate);
+    const double left =
+        double(run.shear_steps_total()) * (1.0 - run.strain() / params_.target_strain);
+    progress_.set_seconds_left(rate > 0.0 ? std::max(0.0, left / rate) : 0.0);
+    reporter_.set_progress(progress_);
+  }
+  void on_checkpoint(SimpleShear& run) override { checkpoint(run); }
+  bool should_stop() const override {
+    return stop_ || reporter_.cancelled() || reporter_.lease_lost();
   }
 
+  void on_stopped(SimpleShear& run) override {
+    if (reporter_.lease_lost()) {
+      outcome_ = RunOutcome::LeaseLost;
+      return;
+    }
+    if (reporter_.cancelled()) {
+      outcome_ = RunOutcome::Cancelled;
+      return;
+    }
+    // Asked to stop: hand the run back with what it has, for another worker to resume.
+    const bool compressed = run.phase() != ShearPhase::Built;
+    if (compressed) checkpoint(run);
+    reporter_.drain();
+    link_.fail(a_.run_id(), "worker " + link_.worker_id() + " stopped; the run resumes from " +
+                                (compressed ? "its checkpoint at strain " + std::to_string(run.strain())
+                                            : std::string("the start")));
+    outcome_ = RunOutcome::Stopped;
+  }
+
+  void on_finished(SimpleShear& run, const nlohmann::json& details) override {
+    archive_->append_frame(frame_of(run));
+    archive_->write_results(run.steady_state(), run.compression(), details.dump());
+    archive_->finish();
+    archive_.reset();
+    progress_.set_phase("uploading");
+    progress_.set_seconds_left(0.0);
+    reporter_.set_progress(progress_);
+    reporter_.drain();  // every row reaches the server before the result
+    if (reporter_.lease_lost()) {
+      outcome_ = RunOutcome::LeaseLost;
+      return;
+    }
+    link_.upload(a_.run_id(), "archive", dir_ / "archive.h5");
+    v1::RunResult result = to_run_result(params_, run, details);
+    result.set_run_id(a_.run_id());
+    result.set_name(a_.name());
+    link_.complete(a_.run_id(), result);
+    outcome_ = RunOutcome::Completed;
+  }
+
+ private:
   // A frame in the archive, the checkpoint on disk, and copies of both queued for upload.
-  void checkpoint() {
+  void checkpoint(const SimpleShear& run) {
     const fs::path chk = dir_ / "checkpoint", arc = dir_ / "archive.h5";
     {
       std::ofstream out(dir_ / "checkpoint.tmp", std::ios::binary | std::ios::trunc);
-      run_->save_checkpoint(out);
+      run.save_checkpoint(out);
       out.flush();
       if (!out) throw std::runtime_error("cannot write " + (dir_ / "checkpoint.tmp").string());
     }
     fs::rename(dir_ / "checkpoint.tmp", chk);
-    if (run_->phase() == ShearPhase::Shearing) archive_->append_frame(frame_of(*run_));
+    if (run.phase() == ShearPhase::Shearing) archive_->append_frame(frame_of(run));
     archive_.reset();  // closed, so the copy is a complete HDF5 file
-    const std::string tag = std::to_string(run_->world().stats().steps);
+    const std::string tag = std::to_string(run.world().stats().steps);
     const fs::path up_arc = dir_ / ("upload-" + tag + ".h5"), up_chk = dir_ / ("upload-" + tag);
     fs::copy_file(arc, up_arc, fs::copy_options::overwrite_existing);
     fs::copy_file(chk, up_chk, fs::copy_options::overwrite_existing);
@@ -355,9 +361,11 @@ class LeasedRun {
   int threads_;
   Reporter reporter_;
   RunParams params_;
-  std::unique_ptr<SimpleShear> run_;
   std::optional<archive::Writer> archive_;
   v1::RunProgress progress_;
+  Clock::time_point shear_start_;
+  std::int64_t first_step_ = 0;
+  RunOutcome outcome_ = RunOutcome::Stopped;
 };
 
 }  // namespace

@@ -1,4 +1,4 @@
-// One run leased from the server, from claim to completion (DESIGN.md section 5).
+// One run leased from the server, from claim to completion (docs/service.md).
 //
 // The simulation thread never waits on the network: a reporter thread beside it sends the
 // time-series rows, the heartbeats and the checkpoint uploads, and turns the server's replies

@@ -15,11 +15,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "proto/study_error.hpp"
-#include "proto/study_json.hpp"
-#include "proto/study_runs.hpp"
-#include "solver/simple_shear.hpp"
-#include "worker/run_report.hpp"
+#include "study/study_error.hpp"
+#include "study/study_json.hpp"
+#include "study/study_runs.hpp"
+#include "protocol/simple_shear.hpp"
+#include "worker/run_driver.hpp"
 
 namespace granular {
 
@@ -111,6 +111,76 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+// A standalone run's output: files in the output folder. NAME.checkpoint while it runs (it
+// resumes from there), NAME.csv with the series so far, and at the end NAME.json (the
+// summary) and NAME.final (the final state, for `granular-worker analyze`).
+class FileSink final : public RunSink {
+ public:
+  FileSink(const fs::path& dir, const std::string& name, std::string label)
+      : csv_(dir / (name + ".csv")),
+        checkpoint_(dir / (name + ".checkpoint")),
+        done_(dir / (name + ".json")),
+        final_(dir / (name + ".final")),
+        label_(label),
+        progress_(std::move(label)) {}
+
+  std::unique_ptr<SimpleShear> resume(const RunParams& params) override {
+    std::ifstream c(checkpoint_, std::ios::binary);
+    if (!c) return nullptr;
+    try {
+      auto run = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(c, params));
+      spdlog::info("{}: resuming from {}", label_, checkpoint_.string());
+      return run;
+    } catch (const std::exception& e) {
+      spdlog::warn("{}: ignoring checkpoint {} ({})", label_, checkpoint_.string(), e.what());
+      return nullptr;
+    }
+  }
+  void on_compressed(SimpleShear& run, const CompressionReport&) override { save(run); }
+  void on_shear_start(const SimpleShear& run) override {
+    progress_.begin(run.world().stats().steps);
+  }
+  void on_row(const SimpleShear& run, const SeriesRow& row) override {
+    progress_.update(run, row);
+  }
+  void on_checkpoint(SimpleShear& run) override {
+    save(run);
+    write_csv(csv_, run);
+  }
+  bool should_stop() const override { return g_stop.load(); }
+  void on_stopped(SimpleShear& run) override {
+    progress_.end();
+    if (run.phase() == ShearPhase::Built) {
+      spdlog::warn("{}: stopped during the compression; the same command starts it again",
+                   label_);
+      return;
+    }
+    on_checkpoint(run);
+    spdlog::warn("{}: stopped at strain {:.3f}; run the same command again to resume", label_,
+                 run.strain());
+  }
+  void on_finished(SimpleShear& run, const nlohmann::json& summary) override {
+    progress_.end();
+    write_csv(csv_, run);
+    result_ = summary;
+    result_["series_csv"] = csv_.string();
+    write_atomically(done_, [&](std::ostream& o) { o << result_.dump(2) << '\n'; });
+    // The final state, for `granular-worker analyze`; never resumed from.
+    write_atomically(final_, [&](std::ostream& o) { run.save_checkpoint(o); });
+    fs::remove(checkpoint_);
+  }
+  const json& result() const { return result_; }
+
+ private:
+  void save(const SimpleShear& run) {
+    write_atomically(checkpoint_, [&](std::ostream& o) { run.save_checkpoint(o); });
+  }
+  const fs::path csv_, checkpoint_, done_, final_;
+  const std::string label_;
+  Progress progress_;
+  json result_;
+};
+
 int run_study(const RunArgs& a) {
   std::ifstream in(a.study);
   if (!in) {
@@ -135,8 +205,7 @@ int run_study(const RunArgs& a) {
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const RunParams& p = runs[i];
     const std::string name = run_name(p), hash = canonical_run_hash(p);
-    const fs::path csv = dir / (name + ".csv"), chk = dir / (name + ".checkpoint"),
-                   done = dir / (name + ".json");
+    const fs::path done = dir / (name + ".json");
     const std::string label =
         "run " + std::to_string(i + 1) + "/" + std::to_string(runs.size()) + " " + name;
     if (std::ifstream d(done); d) {
@@ -147,57 +216,15 @@ int run_study(const RunArgs& a) {
         continue;
       }
     }
-    std::unique_ptr<SimpleShear> run;
-    if (std::ifstream c(chk, std::ios::binary); c) {
-      try {
-        run = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(c, p));
-        run->set_threads(a.threads);
-        spdlog::info("{}: resuming from {} at strain {:.3f}", label, chk.string(), run->strain());
-      } catch (const std::exception& e) {
-        spdlog::warn("{}: ignoring checkpoint {} ({})", label, chk.string(), e.what());
-      }
-    }
+    FileSink sink(dir, name, label);
     try {
-      if (!run) {
-        run = std::make_unique<SimpleShear>(p);
-        run->set_threads(a.threads);
-        spdlog::info("{}: {} grains, compressing to p = {}", label, p.particles, p.pressure);
-        const CompressionReport c = run->compress(a.compress_steps);
-        spdlog::info("{}: compressed in {} steps: nu {:.4f}, p {:.4f}, sxx/syy {:.3f}{}", label,
-                     c.steps, c.solid_fraction, c.p, c.sxx_over_syy,
-                     c.reached ? "" : " (criteria not met within the step budget)");
-        write_atomically(chk, [&](std::ostream& o) { run->save_checkpoint(o); });
-      }
-      Progress progress(label);
-      progress.begin(run->world().stats().steps);
-      ShearObserver obs;
-      obs.on_row = [&](const SeriesRow& r) { progress.update(*run, r); };
-      obs.on_checkpoint = [&] {
-        write_atomically(chk, [&](std::ostream& o) { run->save_checkpoint(o); });
-        write_csv(csv, *run);
-      };
-      obs.should_stop = [] { return g_stop.load(); };
-      const bool finished = run->shear(obs);
-      progress.end();
-      if (!finished) {
-        write_atomically(chk, [&](std::ostream& o) { run->save_checkpoint(o); });
-        write_csv(csv, *run);
-        spdlog::warn("{}: stopped at strain {:.3f}; run the same command again to resume", label,
-                     run->strain());
-        return 130;
-      }
-      write_csv(csv, *run);
-      json summary = run_summary(p, hash, *run);
-      summary["series_csv"] = csv.string();
-      write_atomically(done, [&](std::ostream& o) { o << summary.dump(2) << '\n'; });
-      // The final state, for `granular-worker analyze`; never resumed from.
-      write_atomically(dir / (name + ".final"), [&](std::ostream& o) { run->save_checkpoint(o); });
-      fs::remove(chk);
-      results.push_back(summary);
+      const DriveOptions options{a.threads, a.compress_steps, label};
+      if (drive_run(p, hash, options, sink) == DriveResult::Stopped) return 130;
     } catch (const std::invalid_argument& e) {
       std::cerr << "error: " << label << ": " << e.what() << "\n";
       return 2;
     }
+    results.push_back(sink.result());
   }
   std::cout << json{{"study", a.study}, {"runs", results}}.dump(2) << std::endl;
   return 0;

@@ -9,7 +9,7 @@
 #include <future>
 #include <thread>
 
-#include "proto/sha256.hpp"
+#include "study/sha256.hpp"
 
 namespace granular {
 

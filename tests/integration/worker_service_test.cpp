@@ -16,7 +16,7 @@
 #include <set>
 #include <thread>
 
-#include "proto/sha256.hpp"
+#include "study/sha256.hpp"
 #include "tests/integration/support/harness.hpp"
 
 namespace granular::integration {

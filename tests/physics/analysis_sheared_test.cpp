@@ -9,10 +9,11 @@
 #include <cstdio>
 #include <vector>
 
-#include "solver/connectivity.hpp"
-#include "solver/frame_analysis.hpp"
-#include "solver/simple_shear.hpp"
-#include "solver/stress.hpp"
+#include "protocol/world_connectivity.hpp"
+#include "protocol/capture_frame.hpp"
+#include "analysis/frame_analysis.hpp"
+#include "protocol/simple_shear.hpp"
+#include "protocol/world_stress.hpp"
 
 namespace granular {
 namespace {

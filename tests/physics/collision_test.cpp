@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/world.hpp"
+#include "engine/world.hpp"
 #include "tests/support/momentum.hpp"
 
 namespace granular {

@@ -26,7 +26,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "solver/box_scene.hpp"
+#include "engine/box_scene.hpp"
 
 namespace granular {
 namespace {

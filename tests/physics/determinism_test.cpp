@@ -7,7 +7,7 @@
 #include <cstring>
 #include <vector>
 
-#include "solver/box_scene.hpp"
+#include "engine/box_scene.hpp"
 
 namespace granular {
 namespace {

@@ -17,7 +17,7 @@
 #include <numbers>
 #include <vector>
 
-#include "solver/world.hpp"
+#include "engine/world.hpp"
 
 namespace granular {
 namespace {

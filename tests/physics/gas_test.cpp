@@ -16,7 +16,7 @@
 #include <random>
 #include <vector>
 
-#include "solver/world.hpp"
+#include "engine/world.hpp"
 #include "tests/support/momentum.hpp"
 
 namespace granular {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <vector>
 
-#include "solver/periodic.hpp"
-#include "solver/world.hpp"
+#include "geometry/period.hpp"
+#include "engine/world.hpp"
 
 namespace granular {
 namespace {

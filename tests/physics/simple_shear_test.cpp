@@ -7,8 +7,8 @@
 #include <cstring>
 #include <sstream>
 
-#include "solver/sample.hpp"
-#include "solver/simple_shear.hpp"
+#include "protocol/sample.hpp"
+#include "protocol/simple_shear.hpp"
 
 namespace granular {
 namespace {

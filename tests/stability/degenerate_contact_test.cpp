@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/narrow_phase.hpp"
+#include "engine/narrow_phase.hpp"
 #include "tests/stability/stability_support.hpp"
 
 namespace granular {

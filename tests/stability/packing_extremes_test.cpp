@@ -14,8 +14,8 @@
 #include <sstream>
 #include <vector>
 
-#include "solver/deposition.hpp"
-#include "solver/sample.hpp"
+#include "protocol/deposition.hpp"
+#include "protocol/sample.hpp"
 #include "tests/stability/stability_support.hpp"
 
 namespace granular {

@@ -26,8 +26,8 @@
 #include <utility>
 #include <vector>
 
-#include "solver/simple_shear.hpp"
-#include "solver/world.hpp"
+#include "protocol/simple_shear.hpp"
+#include "engine/world.hpp"
 
 namespace granular::stability {
 

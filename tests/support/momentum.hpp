@@ -1,7 +1,7 @@
 // Test helpers: total linear momentum of a world's bodies, and the scale to read its errors by.
 #pragma once
 
-#include "solver/world.hpp"
+#include "engine/world.hpp"
 
 namespace granular::testing {
 

@@ -194,7 +194,7 @@ class ServiceTest : public ::testing::Test {
 
 // ---- studies --------------------------------------------------------------------------------
 
-// The brief's tiny study (2 runs of 60 grains, to strain 0.05); `name` and the S values vary.
+// A tiny study (2 runs of 60 grains, to strain 0.05); `name` and the S values vary.
 std::string tiny_study(const std::string& name, const std::string& size_spans = "[0.0, 0.5]",
                        double target_strain = 0.05, double checkpoint_every = 0.02);
 

@@ -1,0 +1,74 @@
+// Nonlinear Gauss-Seidel (NLGS) on the contact impulses of one Moreau-Jean step.
+//
+// Each contact is visited in turn: its local velocity is read from the current body velocities,
+// its own current impulse is taken out, the exact local Coulomb problem is solved
+// (local_coulomb.hpp), and the body velocities are updated by the change of impulse. Sweeps go
+// forward and backward alternately (symmetric Gauss-Seidel), in a fixed order, so a step is
+// deterministic.
+//
+// Unknowns and the gap term. Detection runs at the mid-step configuration q_m = q + (1 - theta)
+// dt v_start (world.hpp) and the step ends at q_m + theta dt v_end, so the gap at the end of
+// the step is g + theta dt un(end). The Signorini condition is written on
+//   wn = un(end of step) + max(0, g) / (theta dt)
+// A contact that is open (g > 0) may close during the step, exactly to zero, but not beyond;
+// a closed one (g <= 0) is held by the velocity condition un >= 0 (perfectly inelastic, no
+// restitution, no push-out of an existing overlap, so no energy is injected).
+//
+// Convergence check (after every `check_every` sweeps; LMGC90's NLGS check). One extra pass
+// computes, for every contact a, the local solution r~ it would take now, without applying it.
+// With dV = W (r - r~), R = (r + r~) / 2 and sums over the contacts with R != 0 (n of them):
+//   QuadWR   = sqrt( sum 1/2 (|W r|^2 + |W r~|^2) / n )
+//   QuadDV   = sqrt( sum |dV|^2 / n ) / (QuadWR tol)
+//   MeanWRR  = sum 1/2 (W r . r + W r~ . r~) / n
+//   QuadDVR  = sqrt( sum |dV|^2 |R|^2 / n ) / (MeanWRR tol)
+//   MeanDVoR = sum R . dV / (n MeanWRR tol)
+// "Quad" has converged when |MeanDVoR|, QuadDV and QuadDVR are all below 1. "Maxm" replaces
+// the two root-mean-squares of dV and |dV||R| by their maxima. The reported residual is
+// max(|MeanDVoR|, QuadDV, QuadDVR) * tol, so it reads directly against the tolerance.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "engine/local_coulomb.hpp"
+#include "engine/settings.hpp"
+
+namespace granular {
+
+// A body as the sweep sees it: velocity and inverse mass per axis (0 on an imposed axis).
+struct SolverBody {
+  double vx, vy, w;
+  double imx, imy, ii;
+};
+
+// A contact as the sweep sees it. Tangent t = perp(n). The arm terms are cross(p, n) and
+// cross(p, t) with p the contact point relative to each body's centre of mass.
+struct SolverRow {
+  std::uint32_t ba, bb;
+  double nx, ny;
+  double an, at, bn, bt;
+  Delassus w;
+  double mu;
+  double bias;    // the gap term above, plus any imposed relative normal velocity
+  double bias_t;  // imposed relative tangential velocity (a changing period's image motion)
+  double rn, rt;
+};
+
+struct NlgsResult {
+  int iterations = 0;
+  bool converged = false;
+  double quad_dv = 0.0, quad_dvr = 0.0, mean_dvor = 0.0;
+  double residual = 0.0;
+  int checked_contacts = 0;  // contacts with R != 0 in the last check
+};
+
+// Fills in the Delassus block of a row from its geometry and the bodies' inverse masses.
+void assemble_delassus(std::span<const SolverBody> bodies, SolverRow& row);
+
+// Adds each row's impulse to the body velocities (the warm start).
+void apply_impulses(std::span<SolverBody> bodies, std::span<const SolverRow> rows);
+
+NlgsResult solve_nlgs(std::span<SolverBody> bodies, std::span<SolverRow> rows,
+                      const Settings& settings);
+
+}  // namespace granular

@@ -1,0 +1,156 @@
+#include "protocol/sample.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "geometry/shape.hpp"
+
+namespace granular {
+
+namespace {
+
+
+// Intervals of the table of F(u). The density 1 / A(u) is smooth (A is a cubic in u, piecewise
+// for a custom table) but varies by up to ~4000 over [0, 1] at S = 0.95 and lambda_max = 10;
+// with Simpson's rule on 2^16 intervals F is exact to ~1e-12 and the linear inverse inside an
+// interval is off by ~1e-9 in u, far below anything a sample can resolve.
+constexpr int kTableIntervals = 1 << 16;
+
+// A bound as the rules are written: 0.95 as "0.95", 10 as "10".
+std::string decimal(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+[[noreturn]] void invalid(const std::string& field, const std::string& rule, double got) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "sample: " << field << " must be " << rule << " (got " << got << ")";
+  throw std::invalid_argument(os.str());
+}
+
+void validate(const RunParams& p, double mean_size) {
+  if (!(p.size_span >= 0.0 && p.size_span <= kMaxSizeSpan))
+    invalid("size_span", "in [0, " + decimal(kMaxSizeSpan) + "]", p.size_span);
+  if (p.shape_case == ShapeCase::Custom) {
+    if (p.custom_lambda.empty())
+      throw std::invalid_argument("sample: custom_lambda must not be empty for case Custom");
+    double previous_u = -1.0;
+    for (std::size_t i = 0; i < p.custom_lambda.size(); ++i) {
+      const auto [u, lambda] = p.custom_lambda[i];
+      const std::string at = "custom_lambda[" + std::to_string(i) + "]";
+      if (!(u >= 0.0 && u <= 1.0)) invalid(at + ".u", "in [0, 1]", u);
+      if (!(u > previous_u)) invalid(at + ".u", "strictly ascending along the table", u);
+      if (!(lambda >= 1.0 && lambda <= kMaxLambda)) invalid(at + ".lambda", "in [1, " + decimal(kMaxLambda) + "]", lambda);
+      previous_u = u;
+    }
+  } else {
+    if (!(p.lambda_min >= 1.0 && p.lambda_min <= kMaxLambda))
+      invalid("lambda_min", "in [1, " + decimal(kMaxLambda) + "]", p.lambda_min);
+    if (!(p.lambda_max >= p.lambda_min && p.lambda_max <= kMaxLambda))
+      invalid("lambda_max", "in [lambda_min, " + decimal(kMaxLambda) + "]", p.lambda_max);
+  }
+  if (p.particles < 1 || p.particles > kMaxParticles)
+    invalid("particles", "in [1, " + std::to_string(kMaxParticles) + "]", p.particles);
+  if (!(mean_size > 0.0 && std::isfinite(mean_size)))
+    invalid("mean_size", "positive and finite", mean_size);
+}
+
+// The inverse of the number distribution function of the normalised size u, whose density is
+// proportional to 1 / area(u), tabulated at u_i = i / M.
+class InverseCdf {
+ public:
+  template <typename AreaOfU>
+  explicit InverseCdf(AreaOfU area) : cdf_(kTableIntervals + 1, 0.0) {
+    const double h = 1.0 / kTableIntervals;
+    double f_lo = 1.0 / area(0.0);
+    for (int i = 0; i < kTableIntervals; ++i) {
+      const double u_lo = i * h;
+      const double u_hi = i + 1 == kTableIntervals ? 1.0 : (i + 1) * h;
+      const double f_mid = 1.0 / area(0.5 * (u_lo + u_hi));
+      const double f_hi = 1.0 / area(u_hi);
+      cdf_[i + 1] = cdf_[i] + (u_hi - u_lo) / 6.0 * (f_lo + 4.0 * f_mid + f_hi);
+      f_lo = f_hi;
+    }
+  }
+
+  // u with F(u) = q F(1), q in [0, 1).
+  double operator()(double q) const {
+    const double t = q * cdf_.back();
+    // The interval [F_i, F_i+1) holding t; F strictly increases, so it is unique.
+    const auto it = std::upper_bound(cdf_.begin(), cdf_.end(), t);
+    const auto i = static_cast<std::size_t>(
+        std::clamp<std::ptrdiff_t>(it - cdf_.begin() - 1, 0, kTableIntervals - 1));
+    // F is linear to ~1e-4 of an interval inside one (the density barely changes over 2^-16).
+    const double w = std::clamp((t - cdf_[i]) / (cdf_[i + 1] - cdf_[i]), 0.0, 1.0);
+    return std::min(1.0, (static_cast<double>(i) + w) / kTableIntervals);
+  }
+
+ private:
+  std::vector<double> cdf_;
+};
+
+}  // namespace
+
+double lambda_of_u(const RunParams& p, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  switch (p.shape_case) {
+    case ShapeCase::A:
+      return p.lambda_min + u * (p.lambda_max - p.lambda_min);
+    case ShapeCase::B:
+      return p.lambda_min + (1.0 - u) * (p.lambda_max - p.lambda_min);
+    case ShapeCase::Custom:
+      break;
+  }
+  const auto& t = p.custom_lambda;
+  if (t.empty()) return 1.0;
+  if (u <= t.front().first) return t.front().second;
+  if (u >= t.back().first) return t.back().second;
+  // The first point with its u above ours; the one before it is at or below.
+  const auto hi = std::upper_bound(t.begin(), t.end(), u,
+                                   [](double x, const auto& point) { return x < point.first; });
+  const auto lo = hi - 1;
+  const double w = (u - lo->first) / (hi->first - lo->first);
+  return lo->second + w * (hi->second - lo->second);
+}
+
+std::vector<GrainDraw> draw_grains(const RunParams& p, double mean_size) {
+  validate(p, mean_size);
+  const double dmin = mean_size * (1.0 - p.size_span);
+  const double dmax = mean_size * (1.0 + p.size_span);
+  const double span = dmax - dmin;
+
+  // At S = 0 case B is drawn as case A (see the header): the same latent variable, mirrored.
+  RunParams rule = p;
+  if (p.size_span == 0.0 && p.shape_case == ShapeCase::B) rule.shape_case = ShapeCase::A;
+
+  const InverseCdf inverse(
+      [&](double u) { return rcr_area(dmin + u * span, lambda_of_u(rule, u)); });
+
+  std::mt19937_64 rng(p.seed);
+  const double offset = uniform01(rng);
+  const auto n = static_cast<std::size_t>(p.particles);
+  std::vector<GrainDraw> grains(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double u = inverse((static_cast<double>(k) + offset) / static_cast<double>(n));
+    grains[k] = {dmin + u * span, lambda_of_u(rule, u)};
+  }
+  // Sorted by size so far; a random order is what the deposition and the output expect.
+  shuffle_in_place(grains, rng);
+  return grains;
+}
+
+double number_mean_size(const std::vector<GrainDraw>& grains) {
+  if (grains.empty()) return 0.0;
+  double sum = 0.0;
+  for (const GrainDraw& g : grains)
+    sum += g.d;
+  return sum / static_cast<double>(grains.size());
+}
+
+}  // namespace granular

@@ -1,0 +1,129 @@
+// SimpleShear's checkpoint: everything needed to continue a run bit for bit, the world included.
+#include <cstring>
+#include <type_traits>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+#include "protocol/simple_shear.hpp"
+
+namespace granular {
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'R', 'N', 'S', 'H', 'E', 'A', 'R'};
+constexpr std::uint32_t kVersion = 1;
+
+template <class T>
+void put(std::ostream& o, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void get(std::istream& i, T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  i.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!i) throw std::runtime_error("shear checkpoint: truncated");
+}
+
+// The fields that identify the run a checkpoint belongs to.
+template <class F>
+void identity(const RunParams& p, F&& f) {
+  f(p.particles);
+  f(p.seed);
+  f(p.size_span);
+  f(p.lambda_min);
+  f(p.lambda_max);
+  f(p.time_step);
+  f(p.inertial_number);
+  f(p.pressure);
+  f(p.friction);
+  f(p.wall_friction);
+}
+
+}  // namespace
+
+void SimpleShear::save_checkpoint(std::ostream& out) const {
+  out.write(kMagic, sizeof kMagic);
+  put(out, kVersion);
+  identity(params_, [&](const auto& v) { put(out, v); });
+  put(out, bottom_);
+  put(out, top_);
+  put(out, bottom_wall_);
+  put(out, top_wall_);
+  put(out, grain_area_);
+  put(out, mean_size_);
+  put(out, shear_rate_);
+  put(out, wall_velocity_);
+  put(out, h0_);
+  put(out, shear_step_);
+  put(out, phase_);
+  put(out, compression_);
+  put(out, sums_);
+  put(out, static_cast<std::uint64_t>(series_.size()));
+  for (const SeriesRow& r : series_)
+    put(out, r);
+  world_.save(out);
+  if (!out) throw std::runtime_error("shear checkpoint: write failed");
+}
+
+SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& params) {
+  char magic[sizeof kMagic];
+  in.read(magic, sizeof magic);
+  if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
+    throw std::runtime_error("shear checkpoint: not a granular shear checkpoint");
+  std::uint32_t version = 0;
+  get(in, version);
+  if (version != kVersion) throw std::runtime_error("shear checkpoint: unsupported version");
+  bool same = true;
+  identity(params, [&](const auto& expected) {
+    std::remove_cvref_t<decltype(expected)> v{};
+    get(in, v);
+    if (std::memcmp(&v, &expected, sizeof v) != 0) same = false;
+  });
+  if (!same) throw std::runtime_error("shear checkpoint: made for other run parameters");
+  BodyId bottom, top;
+  ContactorId bw, tw;
+  get(in, bottom);
+  get(in, top);
+  get(in, bw);
+  get(in, tw);
+  double area, mean, rate, vel, h0;
+  std::int64_t step;
+  ShearPhase phase;
+  CompressionReport comp;
+  get(in, area);
+  get(in, mean);
+  get(in, rate);
+  get(in, vel);
+  get(in, h0);
+  get(in, step);
+  get(in, phase);
+  get(in, comp);
+  Sums sums;
+  get(in, sums);
+  std::uint64_t rows = 0;
+  get(in, rows);
+  if (rows > (1ull << 26)) throw std::runtime_error("shear checkpoint: corrupt series length");
+  std::vector<SeriesRow> series(rows);
+  for (SeriesRow& r : series)
+    get(in, r);
+  SimpleShear s(Resume{}, params, World::load(in));
+  s.bottom_ = bottom;
+  s.top_ = top;
+  s.bottom_wall_ = bw;
+  s.top_wall_ = tw;
+  s.grain_area_ = area;
+  s.mean_size_ = mean;
+  s.shear_rate_ = rate;
+  s.wall_velocity_ = vel;
+  s.h0_ = h0;
+  s.shear_step_ = step;
+  s.phase_ = phase;
+  s.compression_ = comp;
+  s.sums_ = sums;
+  s.series_ = std::move(series);
+  return s;
+}
+
+}  // namespace granular

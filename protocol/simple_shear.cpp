@@ -1,0 +1,318 @@
+#include "protocol/simple_shear.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <istream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "protocol/world_connectivity.hpp"
+#include "protocol/deposition.hpp"
+#include "protocol/sample.hpp"
+#include "protocol/world_stress.hpp"
+
+namespace granular {
+
+namespace {
+
+constexpr int kMaterialGrain = 0;
+constexpr int kMaterialWall = 1;
+
+Settings settings_for(const RunParams& p) {
+  Settings s;
+  s.time_step = p.time_step;
+  s.theta = p.theta;
+  s.tolerance = p.tolerance;
+  s.max_iterations = p.max_iterations;
+  // Contact forces in a rigid packing are not unique: a grain locked between two parts of one
+  // rigid body (a pocket of a glued wall layer) can carry any self-balanced pair of forces.
+  // With the whole previous impulse as warm start, such pairs ratchet up with every load pulse
+  // (fn 79 against a typical 3 in a 150-disk shear, sigma_xx climbing to 3 P); 90 % of it lets
+  // force no load needs fade, for about 40 % more NLGS sweeps (docs/protocol.md).
+  s.warm_start_scale = 0.9;
+  s.friction = FrictionTable(p.friction);
+  s.friction.set(kMaterialGrain, kMaterialWall, p.wall_friction);
+  s.friction.set(kMaterialWall, kMaterialWall, 0.0);
+  s.validate();
+  return s;
+}
+
+}  // namespace
+
+SimpleShear::SimpleShear(const RunParams& p) : params_(p), world_(settings_for(p)) {
+  if (!(p.pressure > 0.0) || !std::isfinite(p.pressure))
+    throw std::invalid_argument("pressure must be finite and > 0");
+  if (!(p.inertial_number > 0.0) || !std::isfinite(p.inertial_number))
+    throw std::invalid_argument("inertial_number must be finite and > 0");
+  if (!(p.target_strain > 0.0) || !std::isfinite(p.target_strain))
+    throw std::invalid_argument("target_strain must be finite and > 0");
+  const std::vector<GrainDraw> grains = draw_grains(p);
+  mean_size_ = number_mean_size(grains);
+  const double period = suggested_period(grains);
+  const Deposit dep = deposit_grains(grains, period, p.seed);
+  Settings s = world_.settings();
+  s.period_length = dep.period;
+  world_.set_settings(s);
+
+  for (const PlacedGrain& g : dep.grains)
+    grain_area_ += rcr_area(g.d, g.lambda);
+  // Each wall weighs about one layer of grains: light enough for the solver to converge well,
+  // heavy enough to average the grains' impacts.
+  const double wall_mass = grain_area_ * mean_size_ / std::max(dep.height, mean_size_);
+  bottom_ = world_.add_wall(0.0, +1, wall_mass, kMaterialWall);
+  bottom_wall_ = 0;
+  for (const PlacedGrain& g : dep.grains)
+    world_.add_grain(g.position, g.angle, g.d, g.lambda, kMaterialGrain, 1.0);
+  top_ = world_.add_wall(dep.height + 0.01 * mean_size_, -1, wall_mass, kMaterialWall);
+  top_wall_ = static_cast<ContactorId>(world_.contactors().size() - 1);
+  world_.set_dof(top_, kY, DofMode::Free);
+  world_.set_force(top_, kY, -p.pressure * dep.period);
+  shear_rate_ = p.inertial_number * std::sqrt(p.pressure / 1.0) / mean_size_;
+}
+
+SimpleShear::SimpleShear(Resume, const RunParams& params, World world)
+    : params_(params), world_(std::move(world)) {}
+
+double SimpleShear::wall_level(ContactorId wall) const {
+  const BodyId b = world_.contactors().body[wall];
+  return world_.bodies().position[b].y() + world_.contactors().offset[wall].y();
+}
+
+double SimpleShear::height() const {
+  return wall_level(top_wall_) - wall_level(bottom_wall_);
+}
+
+double SimpleShear::strain() const {
+  return h0_ > 0.0 ? wall_velocity_ * double(shear_step_) * params_.time_step / h0_ : 0.0;
+}
+
+std::int64_t SimpleShear::shear_steps_total() const {
+  return std::max<std::int64_t>(
+      1, std::llround(params_.target_strain / (shear_rate_ * params_.time_step)));
+}
+
+namespace {
+
+// Force of the sample on `body`, summed over the records.
+Vec2 force_on(BodyId body, const std::vector<ContactRecord>& records) {
+  Vec2 f = Vec2::Zero();
+  for (const ContactRecord& r : records) {
+    const Vec2 fr = r.fn * r.normal + r.ft * perp(r.normal);
+    if (r.body_b == body) f += fr;
+    if (r.body_a == body) f -= fr;
+  }
+  return f;
+}
+
+}  // namespace
+
+void SimpleShear::accumulate() {
+  world_.contact_records(records_);
+  const double L = world_.period_length();
+  const StressState st = contact_stress(world_, records_, L * height());
+  const Vec2 f = force_on(top_, records_);
+  sums_.xx += st.xx;
+  sums_.yy += st.yy;
+  sums_.xy += st.xy;
+  sums_.yx += st.yx;
+  sums_.wall_x += f.x() / L;
+  sums_.wall_y += f.y() / L;
+  ++sums_.samples;
+}
+
+SeriesRow SimpleShear::measure() const {
+  std::vector<ContactRecord> records;
+  world_.contact_records(records);
+  const double L = world_.period_length();
+  const double volume = L * height();
+  StressState st = contact_stress(world_, records, volume);
+  Vec2 wall = force_on(top_, records) / L;
+  if (sums_.samples > 0) {
+    const double n = sums_.samples;
+    st.xx = sums_.xx / n;
+    st.yy = sums_.yy / n;
+    st.xy = sums_.xy / n;
+    st.yx = sums_.yx / n;
+    stress_invariants(st);
+    wall = Vec2(sums_.wall_x / n, sums_.wall_y / n);
+  }
+  const Connectivity con = connectivity(world_, records);
+  const StepReport& last = world_.last_report();
+  SeriesRow row;
+  row.step = world_.stats().steps;
+  row.strain = strain();
+  row.time = world_.time();
+  row.solid_fraction = grain_area_ / volume;
+  row.sxx = st.xx;
+  row.syy = st.yy;
+  row.sxy = 0.5 * (st.xy + st.yx);
+  row.p = st.p;
+  row.q = st.q;
+  row.q_over_p = st.q_over_p();
+  row.coordination = con.coordination;
+  row.floating_fraction = con.floating_fraction();
+  // The sample pushes the top wall up (+y): wall_normal is P at equilibrium.
+  row.wall_normal = wall.y();
+  row.wall_shear = wall.x();
+  row.nlgs_iterations = last.iterations;
+  row.nlgs_residual = last.residual;
+  row.max_penetration = last.max_penetration;
+  row.kinetic_energy = last.kinetic_energy;
+  return row;
+}
+
+CompressionReport SimpleShear::compress(std::int64_t max_steps,
+                                        const CompressionObserver& observer) {
+  if (phase_ != ShearPhase::Built)
+    throw std::logic_error("compress: the sample is already compressed");
+  const double dt = params_.time_step, P = params_.pressure;
+  const int sample_every = 20;
+  const std::size_t window = static_cast<std::size_t>(std::ceil(2.0 / (dt * sample_every)));
+  if (max_steps <= 0) max_steps = std::max<std::int64_t>(20000, std::llround(200.0 / dt));
+  // The period length is a degree of freedom with the top wall's mass, driven by the
+  // horizontal stress: M dL'/dt = (sigma_xx - P) h, integrated explicitly once per step
+  // (a barostat). The vertical direction is the top wall under the force P L.
+  const double period_mass = world_.bodies().mass[top_];
+  double period_rate = 0.0;
+  std::deque<double> nu, pr, sx, sy;
+  std::vector<ContactRecord> records;
+  CompressionReport rep;
+  for (std::int64_t s = 1; s <= max_steps; ++s) {
+    world_.step();
+    rep.steps = s;
+    world_.contact_records(records);
+    const double L = world_.period_length(), h = height();
+    const StressState st = contact_stress(world_, records, L * h);
+    period_rate += dt * (st.xx - P) * h / period_mass;
+    world_.set_period_rate(period_rate);
+    world_.set_force(top_, kY, -P * L);
+    if (s % sample_every != 0) continue;
+    if (observer.on_progress) observer.on_progress(s, grain_area_ / (L * h), st.p);
+    if (observer.should_stop && observer.should_stop()) {
+      rep.stopped = true;
+      return rep;
+    }
+    nu.push_back(grain_area_ / (L * h));
+    pr.push_back(st.p);
+    sx.push_back(st.xx);
+    sy.push_back(st.yy);
+    if (nu.size() > window) {
+      nu.pop_front();
+      pr.pop_front();
+      sx.pop_front();
+      sy.pop_front();
+    }
+    if (nu.size() < window) continue;
+    const auto [lo, hi] = std::minmax_element(nu.begin(), nu.end());
+    double nu_mean = 0.0, p_mean = 0.0;
+    for (std::size_t i = 0; i < window; ++i) {
+      nu_mean += nu[i];
+      p_mean += pr[i];
+    }
+    nu_mean /= double(window);
+    p_mean /= double(window);
+    if ((*hi - *lo) < 1e-3 * nu_mean && std::abs(p_mean - P) < 0.01 * P) {
+      rep.reached = true;
+      break;
+    }
+  }
+  world_.set_period_rate(0.0);
+  world_.set_force(top_, kY, -P * world_.period_length());
+  // Stresses of a rigid packing fluctuate from step to step: report the means of the last
+  // window (the criterion's), the solid fraction as it stands.
+  auto mean = [](const std::deque<double>& v) {
+    double m = 0.0;
+    for (double x : v)
+      m += x;
+    return v.empty() ? 0.0 : m / double(v.size());
+  };
+  rep.solid_fraction = grain_area_ / (world_.period_length() * height());
+  rep.p = mean(pr);
+  rep.sxx_over_syy = mean(sy) != 0.0 ? mean(sx) / mean(sy) : 0.0;
+  rep.period = world_.period_length();
+  rep.height = height();
+  if (!rep.reached)
+    spdlog::warn(
+        "compression stopped after {} steps before meeting its criteria (nu {:.4f}, p {:.4f})",
+        rep.steps, rep.solid_fraction, rep.p);
+  compression_ = rep;
+  phase_ = ShearPhase::Compressed;
+  start_shear();
+  return rep;
+}
+
+void SimpleShear::start_shear() {
+  std::vector<ContactRecord> records;
+  world_.contact_records(records);
+  const double touching = 0.01 * world_.dmin();
+  const ContactorTable& c = world_.contactors();
+  for (const ContactRecord& r : records) {
+    if (r.b != bottom_wall_ && r.b != top_wall_) continue;
+    if (!(r.gap <= touching)) continue;
+    const BodyId grain = c.body[r.a];
+    if (world_.bodies().absorbed[grain] || grain == bottom_ || grain == top_) continue;
+    world_.attach(grain, r.b == bottom_wall_ ? bottom_ : top_);
+  }
+  h0_ = height();
+  wall_velocity_ = shear_rate_ * h0_;
+  world_.set_dof(top_, kX, DofMode::Imposed, wall_velocity_);
+  world_.set_dof(top_, kY, DofMode::Free);
+  world_.set_force(top_, kY, -params_.pressure * world_.period_length());
+  shear_step_ = 0;
+  series_.clear();
+  series_.push_back(measure());
+  phase_ = ShearPhase::Shearing;
+}
+
+void SimpleShear::retune_solver(double time_step, double tolerance, int max_iterations) {
+  if (phase_ != ShearPhase::Shearing || shear_step_ != 0)
+    throw std::logic_error("retune_solver: only between compression and the first shear step");
+  Settings s = world_.settings();
+  s.time_step = time_step;
+  s.tolerance = tolerance;
+  s.max_iterations = max_iterations;
+  world_.set_settings(s);  // validates
+  params_.time_step = time_step;
+  params_.tolerance = tolerance;
+  params_.max_iterations = max_iterations;
+}
+
+bool SimpleShear::shear(const ShearObserver& obs) {
+  if (phase_ == ShearPhase::Built) throw std::logic_error("shear: compress the sample first");
+  if (phase_ == ShearPhase::Done) return true;
+  const double per_step = shear_rate_ * params_.time_step;
+  const std::int64_t out_every =
+      std::max<std::int64_t>(1, std::llround(params_.output_every_strain / per_step));
+  const std::int64_t chk_every =
+      std::max<std::int64_t>(1, std::llround(params_.checkpoint_every_strain / per_step));
+  const std::int64_t total = shear_steps_total();
+  while (shear_step_ < total) {
+    if (obs.should_stop && obs.should_stop()) return false;
+    world_.step();
+    ++shear_step_;
+    accumulate();
+    // A row every out_every steps; the last, shorter interval only if it holds at least half
+    // as many samples (its means would be noisier than the others').
+    const bool last = shear_step_ == total && 2 * sums_.samples >= out_every;
+    if (shear_step_ % out_every == 0 || last) {
+      series_.push_back(measure());
+      sums_ = Sums{};
+      if (obs.on_row) obs.on_row(series_.back());
+    }
+    if (shear_step_ % chk_every == 0 && shear_step_ < total && obs.on_checkpoint)
+      obs.on_checkpoint();
+  }
+  phase_ = ShearPhase::Done;
+  return true;
+}
+
+SteadyState SimpleShear::steady_state() const {
+  return steady_state_of(series_, params_.target_strain);
+}
+
+}  // namespace granular

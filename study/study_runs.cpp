@@ -1,0 +1,306 @@
+#include "study/study_runs.hpp"
+
+#include <array>
+#include <charconv>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "study/sha256.hpp"
+#include "study/study_validation.hpp"
+
+namespace granular {
+namespace {
+
+using granular::v1::Study;
+
+// The first line of the canonical text; a new format changes it (and every hash).
+constexpr std::string_view kFormat = "granular-run/1";
+
+ShapeCase shape_case_of(Study::ShapeCase c) {
+  switch (c) {
+    case Study::A:
+      return ShapeCase::A;
+    case Study::B:
+      return ShapeCase::B;
+    case Study::CUSTOM:
+      return ShapeCase::Custom;
+    default:
+      break;
+  }
+  throw StudyError("case",
+                   "case must be A, B or CUSTOM (got " + std::to_string(static_cast<int>(c)) + ")");
+}
+
+void append_double(std::string& out, double v) {
+  if (v == 0.0) v = 0.0;  // -0 -> 0
+  std::array<char, 64> buf{};
+  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  if (ec != std::errc()) throw std::logic_error("canonical_run_text: to_chars failed");
+  out.append(buf.data(), end);
+}
+
+void line(std::string& out, std::string_view key, double v) {
+  out += key;
+  out += '=';
+  append_double(out, v);
+  out += '\n';
+}
+
+void line(std::string& out, std::string_view key, std::uint64_t v) {
+  out += key;
+  out += '=';
+  out += std::to_string(v);
+  out += '\n';
+}
+
+void line(std::string& out, std::string_view key, int v) {
+  out += key;
+  out += '=';
+  out += std::to_string(v);
+  out += '\n';
+}
+
+}  // namespace
+
+Study with_defaults(const Study& study) {
+  const RunParams d{};
+  Study s = study;
+  if (!s.has_lambda_min()) s.set_lambda_min(d.lambda_min);
+  if (!s.has_lambda_max()) s.set_lambda_max(d.lambda_max);
+  if (!s.has_particles()) s.set_particles(d.particles);
+  if (!s.has_friction()) s.set_friction(d.friction);
+  if (!s.has_wall_friction()) s.set_wall_friction(d.wall_friction);
+  if (!s.has_inertial_number()) s.set_inertial_number(d.inertial_number);
+  if (!s.has_pressure()) s.set_pressure(d.pressure);
+  if (!s.has_target_strain()) s.set_target_strain(d.target_strain);
+  if (s.seeds().empty()) s.add_seeds(d.seed);
+  auto* solver = s.mutable_solver();
+  if (!solver->has_time_step()) solver->set_time_step(d.time_step);
+  if (!solver->has_tolerance()) solver->set_tolerance(d.tolerance);
+  if (!solver->has_max_iterations()) solver->set_max_iterations(d.max_iterations);
+  if (!solver->has_theta()) solver->set_theta(d.theta);
+  auto* output = s.mutable_output();
+  if (!output->has_output_every_strain()) output->set_output_every_strain(d.output_every_strain);
+  if (!output->has_checkpoint_every_strain()) {
+    output->set_checkpoint_every_strain(d.checkpoint_every_strain);
+  }
+  return s;
+}
+
+std::vector<RunParams> expand_runs(const Study& study) {
+  validate_study(study);
+  const Study s = with_defaults(study);
+
+  RunParams base;
+  base.shape_case = shape_case_of(s.case_());
+  base.lambda_min = s.lambda_min();
+  base.lambda_max = s.lambda_max();
+  base.custom_lambda.reserve(static_cast<std::size_t>(s.custom_lambda_size()));
+  for (const auto& point : s.custom_lambda())
+    base.custom_lambda.emplace_back(point.u(), point.lambda());
+  base.particles = s.particles();
+  base.friction = s.friction();
+  base.wall_friction = s.wall_friction();
+  base.inertial_number = s.inertial_number();
+  base.pressure = s.pressure();
+  base.target_strain = s.target_strain();
+  base.time_step = s.solver().time_step();
+  base.tolerance = s.solver().tolerance();
+  base.max_iterations = s.solver().max_iterations();
+  base.theta = s.solver().theta();
+  base.output_every_strain = s.output().output_every_strain();
+  base.checkpoint_every_strain = s.output().checkpoint_every_strain();
+
+  std::vector<RunParams> runs;
+  runs.reserve(static_cast<std::size_t>(s.size_spans_size()) *
+               static_cast<std::size_t>(s.seeds_size()));
+  for (const double span : s.size_spans()) {
+    for (const std::uint64_t seed : s.seeds()) {
+      RunParams run = base;
+      run.size_span = span;
+      run.seed = seed;
+      runs.push_back(std::move(run));
+    }
+  }
+  return runs;
+}
+
+std::string canonical_run_text(const RunParams& run) {
+  // One name per field of RunParams: this stops compiling when a field is added or removed,
+  // so that the canonical text (and its format line) is updated with it.
+  const auto& [shape_case, size_span, lambda_min, lambda_max, custom_lambda, particles, seed,
+               friction, wall_friction, inertial_number, pressure, target_strain, time_step,
+               tolerance, max_iterations, theta, output_every_strain, checkpoint_every_strain] =
+      run;
+
+  std::string out(kFormat);
+  out += '\n';
+  out += "shape_case=";
+  out += to_string(shape_case);
+  out += '\n';
+  line(out, "size_span", size_span);
+  line(out, "lambda_min", lambda_min);
+  line(out, "lambda_max", lambda_max);
+  out += "custom_lambda=";
+  for (std::size_t i = 0; i < custom_lambda.size(); ++i) {
+    if (i > 0) out += ',';
+    append_double(out, custom_lambda[i].first);
+    out += ':';
+    append_double(out, custom_lambda[i].second);
+  }
+  out += '\n';
+  line(out, "particles", particles);
+  line(out, "seed", seed);
+  line(out, "friction", friction);
+  line(out, "wall_friction", wall_friction);
+  line(out, "inertial_number", inertial_number);
+  line(out, "pressure", pressure);
+  line(out, "target_strain", target_strain);
+  line(out, "time_step", time_step);
+  line(out, "tolerance", tolerance);
+  line(out, "max_iterations", max_iterations);
+  line(out, "theta", theta);
+  line(out, "output_every_strain", output_every_strain);
+  line(out, "checkpoint_every_strain", checkpoint_every_strain);
+  return out;
+}
+
+namespace {
+
+// Reads canonical_run_text back, line by line in its fixed order.
+class CanonicalReader {
+ public:
+  explicit CanonicalReader(std::string_view text) : rest_(text) {}
+
+  void expect_format() {
+    const std::string_view l = next_line();
+    if (l != kFormat)
+      bad("the format line is \"" + std::string(l) + "\", not \"" + std::string(kFormat) + "\"");
+  }
+  std::string_view value(std::string_view key) {
+    const std::string_view l = next_line();
+    if (l.size() <= key.size() || l.substr(0, key.size()) != key || l[key.size()] != '=')
+      bad("line " + std::to_string(line_) + " is \"" + std::string(l) + "\", expected " +
+          std::string(key) + "=...");
+    return l.substr(key.size() + 1);
+  }
+  double real(std::string_view key) { return to_double(key, value(key)); }
+  template <class Int>
+  Int integer(std::string_view key) {
+    const std::string_view v = value(key);
+    Int x{};
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (ec != std::errc() || end != v.data() + v.size())
+      bad(std::string(key) + " \"" + std::string(v) + "\" is not an integer");
+    return x;
+  }
+  double to_double(std::string_view key, std::string_view v) {
+    if (v == "nan") return std::numeric_limits<double>::quiet_NaN();
+    if (v == "inf") return std::numeric_limits<double>::infinity();
+    if (v == "-inf") return -std::numeric_limits<double>::infinity();
+    double x = 0.0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (ec != std::errc() || end != v.data() + v.size())
+      bad(std::string(key) + " \"" + std::string(v) + "\" is not a number");
+    return x;
+  }
+  void expect_end() {
+    if (!rest_.empty()) bad("text after the last field: \"" + std::string(rest_.substr(0, 40)) + "\"");
+  }
+  [[noreturn]] void bad(const std::string& what) const {
+    throw std::invalid_argument("canonical run text: " + what);
+  }
+
+ private:
+  std::string_view next_line() {
+    const std::size_t nl = rest_.find('\n');
+    if (nl == std::string_view::npos)
+      bad("ends at line " + std::to_string(line_ + 1) + " without a newline");
+    const std::string_view l = rest_.substr(0, nl);
+    rest_.remove_prefix(nl + 1);
+    ++line_;
+    return l;
+  }
+  std::string_view rest_;
+  int line_ = 0;
+};
+
+}  // namespace
+
+RunParams parse_canonical_run_text(std::string_view text) {
+  CanonicalReader in(text);
+  in.expect_format();
+  RunParams p;
+  const std::string_view c = in.value("shape_case");
+  if (c == "A")
+    p.shape_case = ShapeCase::A;
+  else if (c == "B")
+    p.shape_case = ShapeCase::B;
+  else if (c == "CUSTOM")
+    p.shape_case = ShapeCase::Custom;
+  else
+    in.bad("shape_case \"" + std::string(c) + "\" is not A, B or CUSTOM");
+  p.size_span = in.real("size_span");
+  p.lambda_min = in.real("lambda_min");
+  p.lambda_max = in.real("lambda_max");
+  std::string_view table = in.value("custom_lambda");
+  while (!table.empty()) {
+    const std::size_t comma = table.find(',');
+    const std::string_view pair = table.substr(0, comma);
+    const std::size_t colon = pair.find(':');
+    if (colon == std::string_view::npos)
+      in.bad("custom_lambda entry \"" + std::string(pair) + "\" is not u:lambda");
+    p.custom_lambda.emplace_back(in.to_double("custom_lambda u", pair.substr(0, colon)),
+                                 in.to_double("custom_lambda lambda", pair.substr(colon + 1)));
+    if (comma == std::string_view::npos) break;
+    table.remove_prefix(comma + 1);
+    if (table.empty()) in.bad("custom_lambda ends with a comma");
+  }
+  p.particles = in.integer<int>("particles");
+  p.seed = in.integer<std::uint64_t>("seed");
+  p.friction = in.real("friction");
+  p.wall_friction = in.real("wall_friction");
+  p.inertial_number = in.real("inertial_number");
+  p.pressure = in.real("pressure");
+  p.target_strain = in.real("target_strain");
+  p.time_step = in.real("time_step");
+  p.tolerance = in.real("tolerance");
+  p.max_iterations = in.integer<int>("max_iterations");
+  p.theta = in.real("theta");
+  p.output_every_strain = in.real("output_every_strain");
+  p.checkpoint_every_strain = in.real("checkpoint_every_strain");
+  in.expect_end();
+  // Anything the writer would not have written (a "+1", "1.0", "-0", leading zeros) reads as a
+  // number but is not this text: the hash of the text would then name other parameters.
+  if (canonical_run_text(p) != text)
+    in.bad("not in canonical form (it reads back as other text)");
+  return p;
+}
+
+RunParams canonical_run_params(std::string_view text, std::string_view params_hash) {
+  const std::string hash = sha256_hex(text);
+  if (hash != params_hash)
+    throw std::invalid_argument("canonical run text: its SHA-256 is " + hash + ", not the run's " +
+                                "params hash " + std::string(params_hash));
+  return parse_canonical_run_text(text);
+}
+
+std::string canonical_run_hash(const RunParams& run) {
+  return sha256_hex(canonical_run_text(run));
+}
+
+std::string run_name(const RunParams& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s-S%.3f-seed%llu", to_string(p.shape_case), p.size_span,
+                static_cast<unsigned long long>(p.seed));
+  return buf;
+}
+
+}  // namespace granular

@@ -1,0 +1,202 @@
+#include "study/study_validation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <system_error>
+
+#include "protocol/run_params.hpp"
+
+namespace granular {
+namespace {
+
+// Shortest text that reads back as the same double ("1.2", "1e-05", "nan", "inf").
+std::string show(double v) {
+  std::array<char, 64> buf{};
+  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  if (ec != std::errc()) return "?";
+  return std::string(buf.data(), end);
+}
+
+std::string show(std::int64_t v) {
+  return std::to_string(v);
+}
+
+std::string indexed(std::string_view name, int i) {
+  return std::string(name) + "[" + std::to_string(i) + "]";
+}
+
+[[noreturn]] void refuse(const std::string& field, const std::string& rule,
+                         const std::string& got) {
+  throw StudyError(field, field + " " + rule + " (got " + got + ")");
+}
+
+void require_finite(const std::string& field, double v) {
+  if (!std::isfinite(v)) refuse(field, "must be a finite number", show(v));
+}
+
+// lo <= v <= hi
+void require_in(const std::string& field, double v, double lo, double hi) {
+  require_finite(field, v);
+  if (!(v >= lo && v <= hi))
+    refuse(field, "must be in [" + show(lo) + ", " + show(hi) + "]", show(v));
+}
+
+// lo < v <= hi
+void require_in_left_open(const std::string& field, double v, double lo, double hi) {
+  require_finite(field, v);
+  if (!(v > lo && v <= hi))
+    refuse(field, "must be in (" + show(lo) + ", " + show(hi) + "]", show(v));
+}
+
+void require_positive(const std::string& field, double v) {
+  require_finite(field, v);
+  if (!(v > 0.0)) refuse(field, "must be > 0", show(v));
+}
+
+void require_int_in(const std::string& field, std::int64_t v, std::int64_t lo, std::int64_t hi) {
+  if (v < lo || v > hi) refuse(field, "must be in [" + show(lo) + ", " + show(hi) + "]", show(v));
+}
+
+}  // namespace
+
+void validate_study(const granular::v1::Study& study) {
+  using granular::v1::Study;
+  const RunParams d{};  // the defaults
+
+  if (study.name().size() > kMaxNameBytes) {
+    refuse("name", "must be at most " + std::to_string(kMaxNameBytes) + " bytes",
+           std::to_string(study.name().size()) + " bytes");
+  }
+  if (study.description().size() > kMaxDescriptionBytes) {
+    refuse("description", "must be at most " + std::to_string(kMaxDescriptionBytes) + " bytes",
+           std::to_string(study.description().size()) + " bytes");
+  }
+
+  const Study::ShapeCase shape_case = study.case_();
+  if (shape_case == Study::SHAPE_CASE_UNSPECIFIED) {
+    refuse("case", "is required: A, B or CUSTOM", "none");
+  }
+  if (shape_case != Study::A && shape_case != Study::B && shape_case != Study::CUSTOM) {
+    refuse("case", "must be A, B or CUSTOM", std::to_string(static_cast<int>(shape_case)));
+  }
+
+  if (study.size_spans().empty()) {
+    refuse("size_spans",
+           "is required: at least one size span S in [0, " + show(kMaxSizeSpan) + "]", "none");
+  }
+  if (static_cast<std::size_t>(study.size_spans_size()) > kMaxRunsPerStudy) {
+    refuse("size_spans",
+           "must have at most " + std::to_string(kMaxRunsPerStudy) + " entries (runs per study)",
+           std::to_string(study.size_spans_size()));
+  }
+  std::map<double, int> first_span;  // -0 and 0 are the same key
+  for (int i = 0; i < study.size_spans_size(); ++i) {
+    const double s = study.size_spans(i);
+    require_in(indexed("size_spans", i), s, 0.0, kMaxSizeSpan);
+    const auto [at, fresh] = first_span.emplace(s, i);
+    if (!fresh) {
+      refuse(indexed("size_spans", i), "repeats size_spans[" + std::to_string(at->second) + "]",
+             show(s));
+    }
+  }
+
+  const double lambda_min = study.has_lambda_min() ? study.lambda_min() : d.lambda_min;
+  const double lambda_max = study.has_lambda_max() ? study.lambda_max() : d.lambda_max;
+  require_in("lambda_min", lambda_min, 1.0, kMaxLambda);
+  require_finite("lambda_max", lambda_max);
+  if (!(lambda_max >= lambda_min && lambda_max <= kMaxLambda)) {
+    refuse("lambda_max",
+           "must be in [lambda_min, " + show(kMaxLambda) + "] = [" + show(lambda_min) + ", " +
+               show(kMaxLambda) + "]",
+           show(lambda_max));
+  }
+
+  const auto& table = study.custom_lambda();
+  if (shape_case == Study::CUSTOM) {
+    if (table.empty()) refuse("custom_lambda", "is required for case CUSTOM", "none");
+    if (static_cast<std::size_t>(table.size()) > kMaxCustomLambdaPoints) {
+      refuse("custom_lambda",
+             "must have at most " + std::to_string(kMaxCustomLambdaPoints) + " points",
+             std::to_string(table.size()));
+    }
+    for (int i = 0; i < table.size(); ++i) {
+      const std::string at = indexed("custom_lambda", i);
+      if (!table[i].has_u()) refuse(at + ".u", "is required", "none");
+      if (!table[i].has_lambda()) refuse(at + ".lambda", "is required", "none");
+      const double u = table[i].u();
+      require_in(at + ".u", u, 0.0, 1.0);
+      if (i > 0 && !(u > table[i - 1].u())) {
+        refuse(at + ".u",
+               "must be greater than custom_lambda[" + std::to_string(i - 1) +
+                   "].u = " + show(table[i - 1].u()),
+               show(u));
+      }
+      require_in(at + ".lambda", table[i].lambda(), 1.0, kMaxLambda);
+    }
+  } else if (!table.empty()) {
+    refuse("custom_lambda",
+           "is only for case CUSTOM (case is " + Study::ShapeCase_Name(shape_case) + ")",
+           std::to_string(table.size()) + (table.size() == 1 ? " point" : " points"));
+  }
+
+  require_int_in("particles", study.has_particles() ? study.particles() : d.particles, 50, kMaxParticles);
+  require_in("friction", study.has_friction() ? study.friction() : d.friction, 0.0, 10.0);
+  require_in("wall_friction", study.has_wall_friction() ? study.wall_friction() : d.wall_friction,
+             0.0, 10.0);
+  require_in_left_open("inertial_number",
+                       study.has_inertial_number() ? study.inertial_number() : d.inertial_number,
+                       0.0, 1.0);
+  require_positive("pressure", study.has_pressure() ? study.pressure() : d.pressure);
+  const double target_strain = study.has_target_strain() ? study.target_strain() : d.target_strain;
+  require_in_left_open("target_strain", target_strain, 0.0, 100.0);
+
+  const std::size_t runs = static_cast<std::size_t>(study.size_spans_size()) *
+                           static_cast<std::size_t>(std::max(study.seeds_size(), 1));
+  if (runs > kMaxRunsPerStudy) {
+    refuse("seeds",
+           "make too many runs: size_spans x seeds must be at most " +
+               std::to_string(kMaxRunsPerStudy),
+           std::to_string(runs) + " runs");
+  }
+  std::map<std::uint64_t, int> first_seed;
+  for (int i = 0; i < study.seeds_size(); ++i) {
+    const auto [at, fresh] = first_seed.emplace(study.seeds(i), i);
+    if (!fresh) {
+      refuse(indexed("seeds", i), "repeats seeds[" + std::to_string(at->second) + "]",
+             std::to_string(study.seeds(i)));
+    }
+  }
+
+  const auto& solver = study.solver();
+  require_in_left_open("solver.time_step",
+                       solver.has_time_step() ? solver.time_step() : d.time_step, 0.0, 1.0);
+  const double tolerance = solver.has_tolerance() ? solver.tolerance() : d.tolerance;
+  require_finite("solver.tolerance", tolerance);
+  if (!(tolerance > 0.0 && tolerance < 1.0)) {
+    refuse("solver.tolerance", "must be in (0, 1)", show(tolerance));
+  }
+  require_int_in("solver.max_iterations",
+                 solver.has_max_iterations() ? solver.max_iterations() : d.max_iterations, 1,
+                 10000000);
+  require_in("solver.theta", solver.has_theta() ? solver.theta() : d.theta, 0.5, 1.0);
+
+  const auto& output = study.output();
+  const double every =
+      output.has_output_every_strain() ? output.output_every_strain() : d.output_every_strain;
+  require_finite("output.output_every_strain", every);
+  if (!(every > 0.0 && every <= target_strain)) {
+    refuse("output.output_every_strain",
+           "must be in (0, target_strain] = (0, " + show(target_strain) + "]", show(every));
+  }
+  require_positive("output.checkpoint_every_strain", output.has_checkpoint_every_strain()
+                                                         ? output.checkpoint_every_strain()
+                                                         : d.checkpoint_every_strain);
+}
+
+}  // namespace granular

@@ -1,0 +1,46 @@
+// Range checks of a study, before any run of it reaches the queue (docs/service.md).
+#pragma once
+
+#include <cstddef>
+
+#include "granular/v1/study.pb.h"
+#include "study/study_error.hpp"
+
+namespace granular {
+
+// Limits beyond the physical ranges, so that no absurd study reaches the queue.
+inline constexpr std::size_t kMaxRunsPerStudy = 100000;  // size_spans x seeds
+inline constexpr std::size_t kMaxCustomLambdaPoints = 1000;
+inline constexpr std::size_t kMaxNameBytes = 256;
+inline constexpr std::size_t kMaxDescriptionBytes = 65536;
+
+// Throws StudyError naming the first bad field (in the order below) and its value, e.g.
+// "size_spans[1] must be in [0, 0.95] (got 1.2)", field "size_spans[1]". Fields not given are
+// checked at their defaults (protocol/run_params.hpp), so an explicit target_strain below the
+// default output_every_strain is refused on output.output_every_strain. NaN and infinities
+// are refused everywhere.
+//
+//   name, description  at most kMaxNameBytes / kMaxDescriptionBytes bytes
+//   case               A, B or CUSTOM (unspecified or an unknown number refused)
+//   size_spans         at least one; each S in [0, 0.95]; no S twice (-0 and 0 are one S)
+//   lambda_min         in [1, 10]                 (checked for every case)
+//   lambda_max         in [lambda_min, 10]        (checked for every case)
+//   custom_lambda      CUSTOM: 1 to kMaxCustomLambdaPoints points, each with u and lambda
+//                      given, u in [0, 1] strictly ascending, lambda in [1, 10];
+//                      A or B: must be empty (lambda_min/lambda_max are still checked for
+//                      CUSTOM, and carried into the runs, though the table replaces them)
+//   particles          in [50, 200000]
+//   friction, wall_friction  in [0, 10]
+//   inertial_number    in (0, 1]
+//   pressure           > 0
+//   target_strain      in (0, 100]
+//   seeds              no seed twice; size_spans x seeds at most kMaxRunsPerStudy runs
+//   solver.time_step   in (0, 1]
+//   solver.tolerance   in (0, 1)
+//   solver.max_iterations  in [1, 10^7]
+//   solver.theta       in [0.5, 1]
+//   output.output_every_strain      in (0, target_strain]
+//   output.checkpoint_every_strain  > 0
+void validate_study(const granular::v1::Study& study);
+
+}  // namespace granular

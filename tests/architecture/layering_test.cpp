@@ -1,0 +1,116 @@
+// The architecture's arrows (docs/architecture.md), checked on the sources: every
+// `#include "DIR/..."` of a file in a library's folder names that folder or one the library
+// may depend on. A new include that goes up a layer (the engine reaching into the protocol,
+// the analysis into the engine, service code into the engine or the protocol) fails here, naming the file,
+// the line and the include.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Folder -> the folders its sources may include from (itself included). "granular" and
+// "google" are the headers generated from proto/.
+const std::map<std::string, std::set<std::string>>& allowed() {
+  static const std::map<std::string, std::set<std::string>> table = {
+      {"geometry", {"geometry"}},
+      {"engine", {"engine", "geometry"}},
+      {"analysis", {"analysis", "geometry"}},
+      {"picture", {"picture", "analysis", "geometry"}},
+      {"protocol", {"protocol", "engine", "analysis", "geometry"}},
+      {"study", {"study", "protocol", "granular"}},
+      {"db", {"db"}},
+      {"archive", {"archive", "protocol", "analysis", "geometry"}},
+      {"server",
+       {"server", "db", "archive", "study", "protocol", "analysis", "picture", "geometry",
+        "granular", "google"}},
+      {"worker",
+       {"worker", "study", "archive", "protocol", "engine", "analysis", "picture", "geometry",
+        "granular", "google"}},
+      {"client", {"client", "study", "granular", "google"}},
+      {"bench", {"bench", "protocol", "engine", "analysis", "picture", "geometry"}},
+  };
+  return table;
+}
+
+struct Violation {
+  std::string file;
+  int line;
+  std::string include;
+};
+
+std::vector<Violation> violations(const fs::path& root) {
+  const std::regex include_re(R"re(^\s*#\s*include\s+"([a-z_]+)/)re");
+  std::vector<Violation> out;
+  for (const auto& [folder, ok] : allowed()) {
+    const fs::path dir = root / folder;
+    if (!fs::is_directory(dir)) {
+      out.push_back({dir.string(), 0, "(the folder is missing)"});
+      continue;
+    }
+    for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext != ".hpp" && ext != ".cpp" && ext != ".h") continue;
+      std::ifstream in(entry.path());
+      std::string text;
+      int n = 0;
+      while (std::getline(in, text)) {
+        ++n;
+        std::smatch m;
+        if (std::regex_search(text, m, include_re) && !ok.count(m[1].str()))
+          out.push_back({fs::relative(entry.path(), root).string(), n, text});
+      }
+    }
+  }
+  return out;
+}
+
+TEST(Layering, EveryIncludeFollowsTheArrows) {
+  const fs::path root = GRANULAR_SOURCE_DIR;
+  const auto found = violations(root);
+  for (const Violation& v : found)
+    ADD_FAILURE() << v.file << ":" << v.line << ": " << v.include;
+  EXPECT_TRUE(found.empty());
+}
+
+TEST(Layering, CheckFindsAnIncludeGoingUp) {
+  // The check itself: an engine header that includes the protocol is caught.
+  const fs::path root = fs::temp_directory_path() / "granular-layering-check";
+  fs::remove_all(root);
+  for (const auto& [folder, ok] : allowed())
+    fs::create_directories(root / folder);
+  std::ofstream(root / "engine" / "bad.hpp") << "#pragma once\n#include \"protocol/sample.hpp\"\n";
+  std::ofstream(root / "analysis" / "good.hpp") << "#include \"geometry/vec2.hpp\"\n";
+  const auto found = violations(root);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].file, "engine/bad.hpp");
+  EXPECT_EQ(found[0].line, 2);
+  fs::remove_all(root);
+}
+
+TEST(Layering, NoSourceOutsideTheKnownFolders) {
+  // A new top-level folder with sources must get a row in the table above.
+  const std::set<std::string> other = {"tests", "build", "docs", "deploy", "proto", ".git"};
+  const fs::path root = GRANULAR_SOURCE_DIR;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    if (!entry.is_directory()) continue;
+    const std::string name = entry.path().filename().string();
+    if (other.count(name) || allowed().count(name) || name.rfind("build", 0) == 0 ||
+        name.rfind('.', 0) == 0)
+      continue;
+    bool sources = false;
+    for (const auto& f : fs::recursive_directory_iterator(entry.path()))
+      sources = sources || f.path().extension() == ".cpp" || f.path().extension() == ".hpp";
+    EXPECT_FALSE(sources) << name << "/ holds C++ sources but has no row in the layering table";
+  }
+}
+
+}  // namespace
