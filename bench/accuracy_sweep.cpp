@@ -36,10 +36,10 @@
 #include <thread>
 #include <vector>
 
-#include "picture/pareto_plot.hpp"
 #include "bench/steady_window.hpp"
-#include "protocol/simple_shear.hpp"
+#include "picture/pareto_plot.hpp"
 #include "picture/svg_writer.hpp"
+#include "protocol/simple_shear.hpp"
 
 namespace fs = std::filesystem;
 using namespace granular;

@@ -12,10 +12,10 @@
 #include <chrono>
 #include <vector>
 
+#include "analysis/frame_analysis.hpp"
 #include "bench/dense_packing.hpp"
 #include "protocol/capture_frame.hpp"
 #include "protocol/world_connectivity.hpp"
-#include "analysis/frame_analysis.hpp"
 #include "protocol/world_stress.hpp"
 
 namespace granular::bench {

@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "geometry/vec2.hpp"
 #include "geometry/shape.hpp"
+#include "geometry/vec2.hpp"
 
 namespace granular {
 

@@ -13,7 +13,6 @@ namespace granular {
 
 namespace {
 
-
 // Intervals of the table of F(u). The density 1 / A(u) is smooth (A is a cubic in u, piecewise
 // for a custom table) but varies by up to ~4000 over [0, 1] at S = 0.95 and lambda_max = 10;
 // with Simpson's rule on 2^16 intervals F is exact to ~1e-12 and the linear inverse inside an
@@ -46,7 +45,8 @@ void validate(const RunParams& p, double mean_size) {
       const std::string at = "custom_lambda[" + std::to_string(i) + "]";
       if (!(u >= 0.0 && u <= 1.0)) invalid(at + ".u", "in [0, 1]", u);
       if (!(u > previous_u)) invalid(at + ".u", "strictly ascending along the table", u);
-      if (!(lambda >= 1.0 && lambda <= kMaxLambda)) invalid(at + ".lambda", "in [1, " + decimal(kMaxLambda) + "]", lambda);
+      if (!(lambda >= 1.0 && lambda <= kMaxLambda))
+        invalid(at + ".lambda", "in [1, " + decimal(kMaxLambda) + "]", lambda);
       previous_u = u;
     }
   } else {

@@ -1,9 +1,9 @@
 // SimpleShear's checkpoint: everything needed to continue a run bit for bit, the world included.
 #include <cstring>
-#include <type_traits>
 #include <istream>
 #include <ostream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "protocol/simple_shear.hpp"
 

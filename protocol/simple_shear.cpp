@@ -11,9 +11,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "protocol/world_connectivity.hpp"
 #include "protocol/deposition.hpp"
 #include "protocol/sample.hpp"
+#include "protocol/world_connectivity.hpp"
 #include "protocol/world_stress.hpp"
 
 namespace granular {

@@ -1,6 +1,5 @@
 #include "protocol/world_stress.hpp"
 
-
 namespace granular {
 
 StressState contact_stress(const World& world, const std::vector<ContactRecord>& contacts,

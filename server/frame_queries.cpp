@@ -3,12 +3,12 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "archive/archive.hpp"
-#include "db/errors.hpp"
-#include "study/study_error.hpp"
 #include "analysis/analysis_json.hpp"
 #include "analysis/frame_analysis.hpp"
+#include "archive/archive.hpp"
+#include "db/errors.hpp"
 #include "picture/frame_picture.hpp"
+#include "study/study_error.hpp"
 
 namespace granular::server {
 

@@ -7,13 +7,13 @@
 #include <map>
 
 #include "db/errors.hpp"
-#include "study/study_json.hpp"
-#include "study/study_runs.hpp"
-#include "study/study_validation.hpp"
 #include "server/clock.hpp"
 #include "server/frame_queries.hpp"
 #include "server/proto_mapping.hpp"
 #include "server/rpc_status.hpp"
+#include "study/study_json.hpp"
+#include "study/study_runs.hpp"
+#include "study/study_validation.hpp"
 
 namespace granular::server {
 

@@ -212,7 +212,8 @@ class CanonicalReader {
     return x;
   }
   void expect_end() {
-    if (!rest_.empty()) bad("text after the last field: \"" + std::string(rest_.substr(0, 40)) + "\"");
+    if (!rest_.empty())
+      bad("text after the last field: \"" + std::string(rest_.substr(0, 40)) + "\"");
   }
   [[noreturn]] void bad(const std::string& what) const {
     throw std::invalid_argument("canonical run text: " + what);
@@ -279,8 +280,7 @@ RunParams parse_canonical_run_text(std::string_view text) {
   in.expect_end();
   // Anything the writer would not have written (a "+1", "1.0", "-0", leading zeros) reads as a
   // number but is not this text: the hash of the text would then name other parameters.
-  if (canonical_run_text(p) != text)
-    in.bad("not in canonical form (it reads back as other text)");
+  if (canonical_run_text(p) != text) in.bad("not in canonical form (it reads back as other text)");
   return p;
 }
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "granular/v1/study.pb.h"
-#include "study/study_error.hpp"
 #include "protocol/run_params.hpp"
+#include "study/study_error.hpp"
 
 namespace granular {
 

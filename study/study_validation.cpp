@@ -87,8 +87,8 @@ void validate_study(const granular::v1::Study& study) {
   }
 
   if (study.size_spans().empty()) {
-    refuse("size_spans",
-           "is required: at least one size span S in [0, " + show(kMaxSizeSpan) + "]", "none");
+    refuse("size_spans", "is required: at least one size span S in [0, " + show(kMaxSizeSpan) + "]",
+           "none");
   }
   if (static_cast<std::size_t>(study.size_spans_size()) > kMaxRunsPerStudy) {
     refuse("size_spans",
@@ -145,7 +145,8 @@ void validate_study(const granular::v1::Study& study) {
            std::to_string(table.size()) + (table.size() == 1 ? " point" : " points"));
   }
 
-  require_int_in("particles", study.has_particles() ? study.particles() : d.particles, 50, kMaxParticles);
+  require_int_in("particles", study.has_particles() ? study.particles() : d.particles, 50,
+                 kMaxParticles);
   require_in("friction", study.has_friction() ? study.friction() : d.friction, 0.0, 10.0);
   require_in("wall_friction", study.has_wall_friction() ? study.wall_friction() : d.wall_friction,
              0.0, 10.0);

@@ -16,15 +16,15 @@
 #include <string>
 #include <vector>
 
-#include "archive/archive.hpp"
-#include "study/study_error.hpp"
-#include "study/study_json.hpp"
-#include "study/study_runs.hpp"
 #include "analysis/analysis_json.hpp"
 #include "analysis/frame_analysis.hpp"
+#include "archive/archive.hpp"
 #include "picture/frame_picture.hpp"
 #include "picture/polar_plot.hpp"
 #include "protocol/simple_shear.hpp"
+#include "study/study_error.hpp"
+#include "study/study_json.hpp"
+#include "study/study_runs.hpp"
 
 namespace granular {
 

@@ -120,7 +120,8 @@ void register_demo_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("demo", "Run the built-in engine demo scene and print a summary");
   cmd->add_option("--grains", args->grains, "Number of grains")->check(CLI::Range(10, 200000));
-  cmd->add_option("--size-span", args->size_span, "Size span S")->check(CLI::Range(0.0, kMaxSizeSpan));
+  cmd->add_option("--size-span", args->size_span, "Size span S")
+      ->check(CLI::Range(0.0, kMaxSizeSpan));
   cmd->add_option("--lambda-max", args->lambda_max, "Largest elongation")
       ->check(CLI::Range(1.0, 10.0));
   cmd->add_option("--compress-steps", args->compress_steps, "Steps of compression")

@@ -14,10 +14,10 @@
 #include <utility>
 #include <vector>
 
-#include "archive/archive.hpp"
-#include "study/study_runs.hpp"
 #include "analysis/frame.hpp"
+#include "archive/archive.hpp"
 #include "protocol/simple_shear.hpp"
+#include "study/study_runs.hpp"
 #include "worker/run_driver.hpp"
 #include "worker/run_report.hpp"
 
@@ -306,9 +306,10 @@ class LeasedRun final : public RunSink {
     const bool compressed = run.phase() != ShearPhase::Built;
     if (compressed) checkpoint(run);
     reporter_.drain();
-    link_.fail(a_.run_id(), "worker " + link_.worker_id() + " stopped; the run resumes from " +
-                                (compressed ? "its checkpoint at strain " + std::to_string(run.strain())
-                                            : std::string("the start")));
+    link_.fail(a_.run_id(),
+               "worker " + link_.worker_id() + " stopped; the run resumes from " +
+                   (compressed ? "its checkpoint at strain " + std::to_string(run.strain())
+                               : std::string("the start")));
     outcome_ = RunOutcome::Stopped;
   }
 

@@ -15,10 +15,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "protocol/simple_shear.hpp"
 #include "study/study_error.hpp"
 #include "study/study_json.hpp"
 #include "study/study_runs.hpp"
-#include "protocol/simple_shear.hpp"
 #include "worker/run_driver.hpp"
 
 namespace granular {
@@ -140,9 +140,7 @@ class FileSink final : public RunSink {
   void on_shear_start(const SimpleShear& run) override {
     progress_.begin(run.world().stats().steps);
   }
-  void on_row(const SimpleShear& run, const SeriesRow& row) override {
-    progress_.update(run, row);
-  }
+  void on_row(const SimpleShear& run, const SeriesRow& row) override { progress_.update(run, row); }
   void on_checkpoint(SimpleShear& run) override {
     save(run);
     write_csv(csv_, run);
@@ -151,8 +149,7 @@ class FileSink final : public RunSink {
   void on_stopped(SimpleShear& run) override {
     progress_.end();
     if (run.phase() == ShearPhase::Built) {
-      spdlog::warn("{}: stopped during the compression; the same command starts it again",
-                   label_);
+      spdlog::warn("{}: stopped during the compression; the same command starts it again", label_);
       return;
     }
     on_checkpoint(run);

@@ -28,8 +28,8 @@ DriveResult drive_run(const RunParams& params, const std::string& params_hash,
       sink.on_stopped(*run);
       return DriveResult::Stopped;
     }
-    spdlog::info("{}: compressed in {} steps: nu {:.4f}, p {:.4f}, sxx/syy {:.3f}{}",
-                 options.label, c.steps, c.solid_fraction, c.p, c.sxx_over_syy,
+    spdlog::info("{}: compressed in {} steps: nu {:.4f}, p {:.4f}, sxx/syy {:.3f}{}", options.label,
+                 c.steps, c.solid_fraction, c.p, c.sxx_over_syy,
                  c.reached ? "" : " (criteria not met within the step budget)");
     sink.on_compressed(*run, c);
   }

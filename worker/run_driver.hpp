@@ -47,9 +47,9 @@ class RunSink {
 };
 
 struct DriveOptions {
-  int threads = 1;                    // of the contact solver (SimpleShear::set_threads)
-  std::int64_t compress_steps = 0;    // step budget of the compression; 0: from the time step
-  std::string label;                  // names the run in log lines
+  int threads = 1;                  // of the contact solver (SimpleShear::set_threads)
+  std::int64_t compress_steps = 0;  // step budget of the compression; 0: from the time step
+  std::string label;                // names the run in log lines
 };
 
 enum class DriveResult { Finished, Stopped };

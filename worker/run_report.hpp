@@ -7,10 +7,10 @@
 #include <string>
 
 #include "granular/v1/service.pb.h"
-#include "study/metric_row.hpp"
-#include "study/study_runs.hpp"
 #include "protocol/run_params.hpp"
 #include "protocol/simple_shear.hpp"
+#include "study/metric_row.hpp"
+#include "study/study_runs.hpp"
 
 namespace granular {
 

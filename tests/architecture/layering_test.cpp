@@ -1,12 +1,13 @@
 // The architecture's arrows (docs/architecture.md), checked on the sources: every
 // `#include "DIR/..."` of a file in a library's folder names that folder or one the library
 // may depend on. A new include that goes up a layer (the engine reaching into the protocol,
-// the analysis into the engine, service code into the engine or the protocol) fails here, naming the file,
-// the line and the include.
+// the analysis into the engine, service code into the engine or the protocol) fails here, naming
+// the file, the line and the include.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <set>
@@ -111,6 +112,50 @@ TEST(Layering, NoSourceOutsideTheKnownFolders) {
       sources = sources || f.path().extension() == ".cpp" || f.path().extension() == ".hpp";
     EXPECT_FALSE(sources) << name << "/ holds C++ sources but has no row in the layering table";
   }
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The folders of the repository's top level, build folders and hidden ones (but .ci) aside.
+std::set<std::string> top_level_folders(const fs::path& root) {
+  std::set<std::string> out;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    if (!entry.is_directory()) continue;
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("build", 0) == 0 || (name[0] == '.' && name != ".ci")) continue;
+    out.insert(name);
+  }
+  return out;
+}
+
+TEST(Layering, ReadmeLayoutTableMatchesTheTree) {
+  const fs::path root = GRANULAR_SOURCE_DIR;
+  const std::string readme = read_file(root / "README.md");
+  const std::size_t from = readme.find("## Layout");
+  ASSERT_NE(from, std::string::npos) << "README.md has no Layout section";
+  const std::string section = readme.substr(from, readme.find("\n## ", from + 1) - from);
+  const std::regex row_re(R"re(\n\| `([A-Za-z0-9_.-]+)/` \|)re");
+  std::set<std::string> listed;
+  for (std::sregex_iterator it(section.begin(), section.end(), row_re), end; it != end; ++it)
+    listed.insert((*it)[1].str());
+  const std::set<std::string> folders = top_level_folders(root);
+  for (const std::string& f : folders)
+    EXPECT_TRUE(listed.count(f)) << f << "/ is not in README.md's layout table";
+  for (const std::string& f : listed)
+    EXPECT_TRUE(folders.count(f)) << "README.md's layout table lists " << f
+                                  << "/, which is not in the tree";
+}
+
+TEST(Layering, ArchitectureDocumentNamesEveryLibraryFolder) {
+  const fs::path root = GRANULAR_SOURCE_DIR;
+  const std::string doc = read_file(root / "docs" / "architecture.md");
+  ASSERT_FALSE(doc.empty());
+  for (const auto& [folder, ok] : allowed())
+    EXPECT_NE(doc.find("`" + folder + "/"), std::string::npos)
+        << "docs/architecture.md does not name " << folder << "/";
 }
 
 }  // namespace

@@ -12,10 +12,10 @@
 #include <thread>
 
 #include "archive/archive.hpp"
-#include "protocol/capture_frame.hpp"
-#include "tests/support/archive_fixtures.hpp"
-#include "protocol/simple_shear.hpp"
 #include "engine/world.hpp"
+#include "protocol/capture_frame.hpp"
+#include "protocol/simple_shear.hpp"
+#include "tests/support/archive_fixtures.hpp"
 
 namespace granular::archive {
 namespace {

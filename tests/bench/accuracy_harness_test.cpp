@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "picture/pareto_plot.hpp"
 #include "bench/steady_window.hpp"
+#include "picture/pareto_plot.hpp"
 
 namespace granular::bench {
 namespace {

@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <vector>
 
-#include "protocol/world_connectivity.hpp"
-#include "protocol/capture_frame.hpp"
 #include "analysis/frame_analysis.hpp"
+#include "protocol/capture_frame.hpp"
 #include "protocol/simple_shear.hpp"
+#include "protocol/world_connectivity.hpp"
 #include "protocol/world_stress.hpp"
 
 namespace granular {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <vector>
 
-#include "geometry/period.hpp"
 #include "engine/world.hpp"
+#include "geometry/period.hpp"
 
 namespace granular {
 namespace {

@@ -15,8 +15,8 @@
 #include "engine/broad_phase.hpp"
 #include "engine/narrow_phase.hpp"
 #include "geometry/period.hpp"
-#include "protocol/sample.hpp"
 #include "geometry/shape.hpp"
+#include "protocol/sample.hpp"
 
 namespace granular {
 namespace {

@@ -26,8 +26,8 @@
 #include <utility>
 #include <vector>
 
-#include "protocol/simple_shear.hpp"
 #include "engine/world.hpp"
+#include "protocol/simple_shear.hpp"
 
 namespace granular::stability {
 

@@ -35,8 +35,8 @@ class InProcessServer {
     builder.RegisterService(&workers_);
     server_ = builder.BuildAndStart();
     if (!server_ || port_ == 0) throw std::runtime_error("in-process server did not start");
-    auto channel =
-        grpc::CreateChannel("127.0.0.1:" + std::to_string(port_), grpc::InsecureChannelCredentials());
+    auto channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(port_),
+                                       grpc::InsecureChannelCredentials());
     study_stub_ = v1::StudyService::NewStub(channel);
     worker_stub_ = v1::WorkerService::NewStub(channel);
   }

@@ -35,9 +35,9 @@ constexpr std::int64_t kCompressSteps = 1500;
 bool same_row(const SeriesRow& a, const SeriesRow& b) {
   return a.step == b.step && std::memcmp(&a.strain, &b.strain, sizeof(double)) == 0 &&
          a.q_over_p == b.q_over_p && a.solid_fraction == b.solid_fraction && a.p == b.p &&
-         a.sxx == b.sxx && a.syy == b.syy && a.sxy == b.sxy &&
-         a.coordination == b.coordination && a.nlgs_iterations == b.nlgs_iterations &&
-         a.kinetic_energy == b.kinetic_energy && a.wall_normal == b.wall_normal;
+         a.sxx == b.sxx && a.syy == b.syy && a.sxy == b.sxy && a.coordination == b.coordination &&
+         a.nlgs_iterations == b.nlgs_iterations && a.kinetic_energy == b.kinetic_energy &&
+         a.wall_normal == b.wall_normal;
 }
 
 // Records every call; can stop after a given number of checkpoints or at once, and can
