@@ -251,13 +251,59 @@ void SimpleShear::start_shear() {
   world_.contact_records(records);
   const double touching = 0.01 * world_.dmin();
   const ContactorTable& c = world_.contactors();
+  // The grains touching a wall, each with the wall it goes to (the first it was found
+  // touching), in the order they are glued.
+  struct Glue {
+    BodyId grain;
+    ContactorId contactor;
+    bool bottom;
+  };
+  std::vector<Glue> glue;
+  std::vector<std::uint8_t> taken(world_.bodies().size(), 0);
   for (const ContactRecord& r : records) {
     if (r.b != bottom_wall_ && r.b != top_wall_) continue;
     if (!(r.gap <= touching)) continue;
     const BodyId grain = c.body[r.a];
-    if (world_.bodies().absorbed[grain] || grain == bottom_ || grain == top_) continue;
-    world_.attach(grain, r.b == bottom_wall_ ? bottom_ : top_);
+    if (taken[grain] || world_.bodies().absorbed[grain] || grain == bottom_ || grain == top_)
+      continue;
+    taken[grain] = 1;
+    glue.push_back({grain, r.a, r.b == bottom_wall_});
   }
+  // The two glued layers become two rigid bodies whose relative x motion is imposed. If the
+  // bottom layer reached as high as the lowest point of the top layer, a grain of one would
+  // meet a grain of the other across the periodic box: a contact between two bodies that may
+  // not slow down, whose normal is near horizontal, so the solve pushes the top wall up at
+  // v / tan(angle) (seen: a 100-grain case-A sample at S = 0.6, 7.8 high with grains up to 8
+  // long, went from nu 0.80 to 0.19 in 0.04 of strain, its wall flying off at 40 times the shear
+  // velocity). So the grain reaching furthest into the sample is left free, one at a time,
+  // until a band of free space separates the layers. A sample several grain lengths high
+  // never needs it.
+  auto reach = [&](const Glue& g) {
+    const ContactorId k = g.contactor;
+    const double half = c.radius[k] + c.half_length[k] * std::abs(c.axis[k].y());
+    return g.bottom ? c.centre[k].y() + half - wall_level(bottom_wall_)
+                    : wall_level(top_wall_) - (c.centre[k].y() - half);
+  };
+  for (;;) {
+    double bottom_top = wall_level(bottom_wall_), top_bottom = wall_level(top_wall_);
+    std::size_t furthest = glue.size();
+    for (std::size_t i = 0; i < glue.size(); ++i) {
+      const double r = reach(glue[i]);
+      if (glue[i].bottom)
+        bottom_top = std::max(bottom_top, wall_level(bottom_wall_) + r);
+      else
+        top_bottom = std::min(top_bottom, wall_level(top_wall_) - r);
+      if (furthest == glue.size() || r > reach(glue[furthest])) furthest = i;
+    }
+    if (bottom_top < top_bottom || furthest == glue.size()) break;
+    glue.erase(glue.begin() + static_cast<std::ptrdiff_t>(furthest));
+    ++unglued_;
+  }
+  if (unglued_ > 0)
+    spdlog::warn("shear: {} grain(s) reaching across the sample left unglued (height {:.3f})",
+                 unglued_, height());
+  for (const Glue& g : glue)
+    world_.attach(g.grain, g.bottom ? bottom_ : top_);
   h0_ = height();
   wall_velocity_ = shear_rate_ * h0_;
   world_.set_dof(top_, kX, DofMode::Imposed, wall_velocity_);

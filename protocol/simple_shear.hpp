@@ -86,6 +86,9 @@ class SimpleShear {
   double mean_size() const { return mean_size_; }
   const CompressionReport& compression() const { return compression_; }
   const std::vector<SeriesRow>& series() const { return series_; }
+  // Grains touching a wall at the end of the compression that were left free (start of the
+  // shear) because the glued layers would have reached each other.
+  int unglued() const { return unglued_; }
   std::int64_t shear_steps_total() const;
 
   // The measurements of one row at the current state. The stress tensor and the wall forces
@@ -122,6 +125,7 @@ class SimpleShear {
   double wall_velocity_ = 0.0;
   double h0_ = 0.0;
   std::int64_t shear_step_ = 0;  // steps taken in the shear phase
+  int unglued_ = 0;  // grains touching a wall left free so that the glued layers cannot meet
   ShearPhase phase_ = ShearPhase::Built;
   CompressionReport compression_;
   std::vector<SeriesRow> series_;
