@@ -31,3 +31,9 @@ target_compile_options(accuracy_sweep PRIVATE ${GRANULAR_WARNINGS})
 add_executable(paper_run_estimate paper_run_estimate.cpp)
 target_link_libraries(paper_run_estimate PRIVATE bench_support CLI11::CLI11)
 target_compile_options(paper_run_estimate PRIVATE ${GRANULAR_WARNINGS})
+
+# The protocol campaign: many small runs judged by run health and on their own
+# (docs/accuracy.md, "Run health").
+add_executable(protocol_campaign protocol_campaign.cpp)
+target_link_libraries(protocol_campaign PRIVATE granular_protocol CLI11::CLI11)
+target_compile_options(protocol_campaign PRIVATE ${GRANULAR_WARNINGS})

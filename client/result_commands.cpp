@@ -24,6 +24,20 @@ std::string ms(const v1::MeanStd& m) {
   return format_mean_std(m.mean(), m.std(), kDecimals);
 }
 
+// The NOTE column: where a reused result came from, and run health's warnings by check name
+// (`show` prints them whole).
+std::string note(const v1::RunResult& r) {
+  std::string out = r.reused_from().empty() ? "" : "reused from " + r.reused_from();
+  if (r.warnings_size() > 0) {
+    out += out.empty() ? "warning: " : "; warning: ";
+    for (int i = 0; i < r.warnings_size(); ++i) {
+      const std::string& w = r.warnings(i);
+      out += (i ? ", " : "") + w.substr(0, w.find(':'));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 v1::GetResultsResponse fetch_results(Connection& connection, const std::string& study_id) {
@@ -48,8 +62,7 @@ std::string render_results_table(const v1::GetResultsResponse& results) {
   for (const v1::RunResult& r : results.results())
     table.add_row({case_name(r.shape_case()), fixed(r.size_span(), 3), std::to_string(r.seed()),
                    ms(r.solid_fraction()), ms(r.q_over_p()), ms(r.coordination()),
-                   ms(r.floating_fraction()),
-                   r.reused_from().empty() ? "" : "reused from " + r.reused_from()});
+                   ms(r.floating_fraction()), note(r)});
   std::string out = table.rows() > 0 ? table.render() : "no results yet\n";
   if (results.pending_size() > 0) {
     out += "\npending:\n";
@@ -68,7 +81,7 @@ std::string render_results_csv(const v1::GetResultsResponse& results) {
       csv_line({"run_id", "name", "case", "size_span", "seed", "from_strain", "rows",
                 "solid_fraction_mean", "solid_fraction_std", "q_over_p_mean", "q_over_p_std",
                 "p_mean", "p_std", "coordination_mean", "coordination_std",
-                "floating_fraction_mean", "floating_fraction_std", "reused_from"});
+                "floating_fraction_mean", "floating_fraction_std", "reused_from", "warnings"});
   for (const v1::RunResult& r : results.results()) {
     std::vector<std::string> f = {r.run_id(),
                                   r.name(),
@@ -83,6 +96,10 @@ std::string render_results_csv(const v1::GetResultsResponse& results) {
       f.push_back(exact_number(m->std()));
     }
     f.push_back(r.reused_from());
+    std::string warnings;
+    for (int i = 0; i < r.warnings_size(); ++i)
+      warnings += (i ? "; " : "") + r.warnings(i);
+    f.push_back(warnings);
     out += csv_line(f);
   }
   return out;
@@ -100,6 +117,8 @@ std::string render_result_block(const v1::RunResult& r) {
   table.add_row({"  Z", ms(r.coordination())});
   table.add_row({"  c0", ms(r.floating_fraction())});
   out += table.render();
+  for (const std::string& w : r.warnings())
+    out += "warning: " + w + '\n';
   out += "compression: " + std::to_string(r.compression_steps()) + " steps, " +
          (r.compression_reached() ? "reached" : "NOT reached") + ", ν " +
          fixed(r.compression_solid_fraction(), kDecimals) + ", σxx/σyy " +

@@ -249,7 +249,7 @@ void Store::complete_waiters_locked(const std::string& run_id, std::int64_t now_
 }
 
 RunState Store::fail_run(const std::string& run_id, const std::string& worker_id,
-                         const std::string& error, std::int64_t now_ms) {
+                         const std::string& error, std::int64_t now_ms, bool permanent) {
   detail::require_nonempty("error", error);
   std::lock_guard lock(mutex_);
   Transaction tx(db_, TxMode::Immediate);
@@ -266,9 +266,9 @@ RunState Store::fail_run(const std::string& run_id, const std::string& worker_id
     max_attempts = static_cast<int>(q->int64(1));
     cancelled = q->int64(2) != 0;
   }
-  const RunState state = cancelled                 ? RunState::Cancelled
-                         : attempts < max_attempts ? RunState::Queued
-                                                   : RunState::Failed;
+  const RunState state = cancelled                              ? RunState::Cancelled
+                         : !permanent && attempts < max_attempts ? RunState::Queued
+                                                                 : RunState::Failed;
   end_lease(db_, run_id, state, error,
             state == RunState::Queued ? std::nullopt : std::optional<std::int64_t>(now_ms));
   tx.commit();

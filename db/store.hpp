@@ -108,8 +108,9 @@ class Store {
 
   // Records the error; back to QUEUED when attempts are left, else FAILED (CANCELLED in a
   // cancelled study). Returns the new state. Throws LeaseLost unless the worker holds it.
+  // `permanent`: FAILED now whatever the attempts left (a deterministic failure).
   RunState fail_run(const std::string& run_id, const std::string& worker_id,
-                    const std::string& error, std::int64_t now_ms);
+                    const std::string& error, std::int64_t now_ms, bool permanent = false);
 
   // The worker stopped the run because its study is cancelled. Returns false when the run was
   // CANCELLED already (by heartbeat). LeaseLost when the worker does not hold it, Conflict when

@@ -3,6 +3,7 @@
 #include <istream>
 #include <ostream>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
 
 #include "protocol/simple_shear.hpp"
@@ -12,7 +13,8 @@ namespace granular {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'R', 'N', 'S', 'H', 'E', 'A', 'R'};
-constexpr std::uint32_t kVersion = 1;
+// 2 adds the count of grains left unglued at the start of the shear; 1 is read as none.
+constexpr std::uint32_t kVersion = 2;
 
 template <class T>
 void put(std::ostream& o, const T& v) {
@@ -63,6 +65,7 @@ void SimpleShear::save_checkpoint(std::ostream& out) const {
   put(out, static_cast<std::uint64_t>(series_.size()));
   for (const SeriesRow& r : series_)
     put(out, r);
+  put(out, static_cast<std::int32_t>(unglued_));
   world_.save(out);
   if (!out) throw std::runtime_error("shear checkpoint: write failed");
 }
@@ -74,7 +77,8 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
     throw std::runtime_error("shear checkpoint: not a granular shear checkpoint");
   std::uint32_t version = 0;
   get(in, version);
-  if (version != kVersion) throw std::runtime_error("shear checkpoint: unsupported version");
+  if (version != 1 && version != kVersion)
+    throw std::runtime_error("shear checkpoint: unsupported version " + std::to_string(version));
   bool same = true;
   identity(params, [&](const auto& expected) {
     std::remove_cvref_t<decltype(expected)> v{};
@@ -108,6 +112,8 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
   std::vector<SeriesRow> series(rows);
   for (SeriesRow& r : series)
     get(in, r);
+  std::int32_t unglued = 0;
+  if (version >= 2) get(in, unglued);
   SimpleShear s(Resume{}, params, World::load(in));
   s.bottom_ = bottom;
   s.top_ = top;
@@ -123,6 +129,15 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
   s.compression_ = comp;
   s.sums_ = sums;
   s.series_ = std::move(series);
+  s.unglued_ = unglued;
+  // Run health is a function of the compression and the rows: replayed, not stored.
+  if (s.phase_ != ShearPhase::Built && s.phase_ != ShearPhase::Compressed) {
+    s.start_health();
+    for (const SeriesRow& r : s.series_)
+      if (s.health_.check_row(r)) s.phase_ = ShearPhase::Failed;
+    if (s.phase_ == ShearPhase::Done)
+      s.health_.check_convergence(s.world_.stats().steps_not_converged, s.world_.stats().steps);
+  }
   return s;
 }
 

@@ -313,6 +313,15 @@ void SimpleShear::start_shear() {
   series_.clear();
   series_.push_back(measure());
   phase_ = ShearPhase::Shearing;
+  start_health();
+  if (health_.check_row(series_.back())) phase_ = ShearPhase::Failed;
+}
+
+void SimpleShear::start_health() {
+  health_ = RunHealth(params_.pressure, compression_.solid_fraction,
+                      grain_area_ * wall_velocity_ * wall_velocity_ / 6.0);
+  health_.check_compression(compression_);
+  health_.note_unglued(unglued_, h0_);
 }
 
 void SimpleShear::retune_solver(double time_step, double tolerance, int max_iterations) {
@@ -331,6 +340,7 @@ void SimpleShear::retune_solver(double time_step, double tolerance, int max_iter
 bool SimpleShear::shear(const ShearObserver& obs) {
   if (phase_ == ShearPhase::Built) throw std::logic_error("shear: compress the sample first");
   if (phase_ == ShearPhase::Done) return true;
+  if (phase_ == ShearPhase::Failed) return false;
   const double per_step = shear_rate_ * params_.time_step;
   const std::int64_t out_every =
       std::max<std::int64_t>(1, std::llround(params_.output_every_strain / per_step));
@@ -348,12 +358,19 @@ bool SimpleShear::shear(const ShearObserver& obs) {
     if (shear_step_ % out_every == 0 || last) {
       series_.push_back(measure());
       sums_ = Sums{};
+      const bool unhealthy = health_.check_row(series_.back()) != nullptr;
       if (obs.on_row) obs.on_row(series_.back());
+      if (unhealthy) {
+        phase_ = ShearPhase::Failed;
+        spdlog::warn("shear: run health ended the run: {}", health_.failure()->message);
+        return false;
+      }
     }
     if (shear_step_ % chk_every == 0 && shear_step_ < total && obs.on_checkpoint)
       obs.on_checkpoint();
   }
   phase_ = ShearPhase::Done;
+  health_.check_convergence(world_.stats().steps_not_converged, world_.stats().steps);
   return true;
 }
 

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "engine/world.hpp"
+#include "protocol/run_health.hpp"
 #include "protocol/run_params.hpp"
 #include "protocol/run_results.hpp"
 
@@ -38,7 +39,8 @@ struct CompressionObserver {
   std::function<bool()> should_stop;
 };
 
-enum class ShearPhase : unsigned char { Built, Compressed, Shearing, Done };
+// Failed: run health (protocol/run_health.hpp) ended the shear; health().failure() says why.
+enum class ShearPhase : unsigned char { Built, Compressed, Shearing, Done, Failed };
 
 // What a caller sees while the protocol runs.
 struct ShearObserver {
@@ -60,7 +62,8 @@ class SimpleShear {
   CompressionReport compress(std::int64_t max_steps = 0, const CompressionObserver& observer = {});
 
   // Phase 3, from where it stands (after compress, or resumed from a checkpoint) to the target
-  // strain. Returns true when the target strain was reached, false when stopped early.
+  // strain. Returns true when the target strain was reached, false when stopped early or ended
+  // by run health (phase() is then Failed).
   bool shear(const ShearObserver& observer);
 
   SteadyState steady_state() const;
@@ -89,6 +92,8 @@ class SimpleShear {
   // Grains touching a wall at the end of the compression that were left free (start of the
   // shear) because the glued layers would have reached each other.
   int unglued() const { return unglued_; }
+  // The checks of the flow on the compression and every row (protocol/run_health.hpp).
+  const RunHealth& health() const { return health_; }
   std::int64_t shear_steps_total() const;
 
   // The measurements of one row at the current state. The stress tensor and the wall forces
@@ -126,6 +131,9 @@ class SimpleShear {
   double h0_ = 0.0;
   std::int64_t shear_step_ = 0;  // steps taken in the shear phase
   int unglued_ = 0;  // grains touching a wall left free so that the glued layers cannot meet
+  RunHealth health_;
+  // A fresh RunHealth for the shear, with the compression's checks (start and resume).
+  void start_health();
   ShearPhase phase_ = ShearPhase::Built;
   CompressionReport compression_;
   std::vector<SeriesRow> series_;

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "protocol/run_health.hpp"
 #include "study/metric_row.hpp"
 
 namespace granular::server {
@@ -125,6 +126,19 @@ v1::RunResult to_proto(const db::StudyResultRow& row) {
     out.set_compression_reached(c.value("reached", false));
     out.set_compression_solid_fraction(c.value("solid_fraction", 0.0));
     out.set_compression_sxx_over_syy(c.value("sxx_over_syy", 0.0));
+  }
+  // Run health's warnings, from the worker's report (a stored result carries no failure: a
+  // failed run has no result).
+  if (details.is_object() && details.contains("health") && details["health"].is_object()) {
+    const auto& issues = details["health"].value("issues", nlohmann::json::array());
+    for (const auto& i : issues) {
+      if (!i.is_object() || i.value("fatal", false)) continue;
+      HealthIssue issue;
+      issue.check = i.value("check", std::string());
+      issue.message = i.value("message", std::string());
+      issue.rows = i.value("rows", 1);
+      out.add_warnings(describe(issue));
+    }
   }
   return out;
 }

@@ -254,7 +254,7 @@ grpc::Status WorkerServiceImpl::FailRun(grpc::ServerContext*, const v1::FailRunR
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
     const db::RunState state =
-        store_.fail_run(req->run_id(), req->worker_id(), req->error(), now_ms());
+        store_.fail_run(req->run_id(), req->worker_id(), req->error(), now_ms(), req->permanent());
     board_.forget(req->run_id());
     spdlog::warn("run {} failed on {}: {} (now {})", req->run_id(), req->worker_id(), req->error(),
                  db::to_string(state));

@@ -313,6 +313,25 @@ class LeasedRun final : public RunSink {
     outcome_ = RunOutcome::Stopped;
   }
 
+  // Run health ended it: the archive (the state it failed in, for a look at why) goes to the
+  // server, then the run is failed for good (another attempt would fail the same way).
+  void on_failed(SimpleShear& run, const HealthIssue& failure,
+                 const nlohmann::json& details) override {
+    archive_->append_frame(frame_of(run));
+    archive_->write_results(run.steady_state(), run.compression(), details.dump());
+    archive_->finish();
+    archive_.reset();
+    reporter_.drain();
+    if (reporter_.lease_lost()) {
+      outcome_ = RunOutcome::LeaseLost;
+      return;
+    }
+    link_.upload(a_.run_id(), "archive", dir_ / "archive.h5");
+    link_.fail(a_.run_id(),
+               "run health: " + failure.check + ": " + failure.message, /*permanent=*/true);
+    outcome_ = RunOutcome::Failed;
+  }
+
   void on_finished(SimpleShear& run, const nlohmann::json& details) override {
     archive_->append_frame(frame_of(run));
     archive_->write_results(run.steady_state(), run.compression(), details.dump());

@@ -157,20 +157,32 @@ class FileSink final : public RunSink {
                  run.strain());
   }
   void on_finished(SimpleShear& run, const nlohmann::json& summary) override {
-    progress_.end();
-    write_csv(csv_, run);
-    result_ = summary;
-    result_["series_csv"] = csv_.string();
-    write_atomically(done_, [&](std::ostream& o) { o << result_.dump(2) << '\n'; });
-    // The final state, for `granular-worker analyze`; never resumed from.
-    write_atomically(final_, [&](std::ostream& o) { run.save_checkpoint(o); });
-    fs::remove(checkpoint_);
+    finish(run, summary, "SUCCEEDED", "");
+  }
+  // Kept like a finished run (NAME.json says FAILED and why): the same command would fail it
+  // again the same way, so it is not run again; NAME.final holds the state it failed in.
+  void on_failed(SimpleShear& run, const HealthIssue& failure,
+                 const nlohmann::json& summary) override {
+    finish(run, summary, "FAILED", failure.check + ": " + failure.message);
   }
   const json& result() const { return result_; }
 
  private:
   void save(const SimpleShear& run) {
     write_atomically(checkpoint_, [&](std::ostream& o) { run.save_checkpoint(o); });
+  }
+  void finish(const SimpleShear& run, const nlohmann::json& summary, const char* state,
+              const std::string& error) {
+    progress_.end();
+    write_csv(csv_, run);
+    result_ = summary;
+    result_["state"] = state;
+    if (!error.empty()) result_["error"] = error;
+    result_["series_csv"] = csv_.string();
+    write_atomically(done_, [&](std::ostream& o) { o << result_.dump(2) << '\n'; });
+    // The final state, for `granular-worker analyze`; never resumed from.
+    write_atomically(final_, [&](std::ostream& o) { run.save_checkpoint(o); });
+    fs::remove(checkpoint_);
   }
   const fs::path csv_, checkpoint_, done_, final_;
   const std::string label_;
@@ -199,6 +211,7 @@ int run_study(const RunArgs& a) {
   std::signal(SIGTERM, on_signal);
 
   json results = json::array();
+  int failed = 0;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const RunParams& p = runs[i];
     const std::string name = run_name(p), hash = canonical_run_hash(p);
@@ -209,6 +222,7 @@ int run_study(const RunArgs& a) {
       json prev = json::parse(d, nullptr, false);
       if (!prev.is_discarded() && prev.value("params_hash", "") == hash) {
         spdlog::info("{}: already computed ({}), reusing the stored result", label, done.string());
+        if (prev.value("state", "SUCCEEDED") != "SUCCEEDED") ++failed;
         results.push_back(prev);
         continue;
       }
@@ -216,15 +230,26 @@ int run_study(const RunArgs& a) {
     FileSink sink(dir, name, label);
     try {
       const DriveOptions options{a.threads, a.compress_steps, label};
-      if (drive_run(p, hash, options, sink) == DriveResult::Stopped) return 130;
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "error: " << label << ": " << e.what() << "\n";
-      return 2;
+      const DriveResult r = drive_run(p, hash, options, sink);
+      if (r == DriveResult::Stopped) return 130;
+      if (r == DriveResult::Failed) ++failed;
+      results.push_back(sink.result());
+    } catch (const std::exception& e) {
+      // The run could not go on (the engine refused a state it reached): the study's other
+      // runs still run, and this one is reported failed. Nothing is kept, so the same command
+      // tries it again.
+      spdlog::error("{}: failed: {}", label, e.what());
+      ++failed;
+      results.push_back({{"case", to_string(p.shape_case)},
+                         {"size_span", p.size_span},
+                         {"seed", p.seed},
+                         {"params_hash", hash},
+                         {"state", "FAILED"},
+                         {"error", e.what()}});
     }
-    results.push_back(sink.result());
   }
   std::cout << json{{"study", a.study}, {"runs", results}}.dump(2) << std::endl;
-  return 0;
+  return failed > 0 ? 1 : 0;
 }
 
 }  // namespace

@@ -40,6 +40,13 @@ DriveResult drive_run(const RunParams& params, const std::string& params_hash,
   observer.on_checkpoint = [&] { sink.on_checkpoint(*run); };
   observer.should_stop = [&] { return sink.should_stop(); };
   if (!run->shear(observer)) {
+    if (run->phase() == ShearPhase::Failed) {
+      const HealthIssue& failure = *run->health().failure();
+      spdlog::error("{}: failed at strain {:.3f}: {}", options.label, failure.strain,
+                    failure.message);
+      sink.on_failed(*run, failure, run_summary(params, params_hash, *run));
+      return DriveResult::Failed;
+    }
     sink.on_stopped(*run);
     return DriveResult::Stopped;
   }

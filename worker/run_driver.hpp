@@ -42,6 +42,10 @@ class RunSink {
   // should_stop() ended the run early: `run` is where it stood (its phase says whether the
   // compression was finished).
   virtual void on_stopped(SimpleShear& run) = 0;
+  // Run health ended the shear (`failure`, protocol/run_health.hpp): the run is not a result.
+  // `summary` is run_summary() as it stands.
+  virtual void on_failed(SimpleShear& run, const HealthIssue& failure,
+                         const nlohmann::json& summary) = 0;
   // The target strain is reached; `summary` is run_summary() (worker/run_report.hpp).
   virtual void on_finished(SimpleShear& run, const nlohmann::json& summary) = 0;
 };
@@ -52,10 +56,10 @@ struct DriveOptions {
   std::string label;                // names the run in log lines
 };
 
-enum class DriveResult { Finished, Stopped };
+enum class DriveResult { Finished, Stopped, Failed };
 
-// Runs `params` (whose canonical hash is `params_hash`) to its end or until the sink asks it to
-// stop. Throws what the protocol throws (std::invalid_argument for parameters it cannot run)
+// Runs `params` (whose canonical hash is `params_hash`) to its end, until the sink asks it to
+// stop, or until run health ends it. Throws what the protocol throws (std::invalid_argument for parameters it cannot run)
 // and what the sink throws.
 DriveResult drive_run(const RunParams& params, const std::string& params_hash,
                       const DriveOptions& options, RunSink& sink);

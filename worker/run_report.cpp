@@ -15,6 +15,17 @@ void set(v1::MeanStd* out, const MeanStd& m) {
 
 }  // namespace
 
+nlohmann::json health_json(const RunHealth& h) {
+  nlohmann::json issues = nlohmann::json::array();
+  for (const HealthIssue& i : h.issues())
+    issues.push_back({{"check", i.check},
+                      {"fatal", i.fatal},
+                      {"strain", i.strain},
+                      {"rows", i.rows},
+                      {"message", i.message}});
+  return {{"status", h.status()}, {"issues", issues}};
+}
+
 nlohmann::json run_summary(const RunParams& p, const std::string& hash, const SimpleShear& run) {
   const SteadyState s = run.steady_state();
   const CompressionReport& c = run.compression();
@@ -35,7 +46,9 @@ nlohmann::json run_summary(const RunParams& p, const std::string& hash, const Si
             {"shear_rate", run.shear_rate()},
             {"wall_velocity", run.wall_velocity()},
             {"steps", run.shear_steps_total()},
-            {"steps_not_converged", run.world().stats().steps_not_converged}}},
+            {"steps_not_converged", run.world().stats().steps_not_converged},
+            {"unglued", run.unglued()}}},
+          {"health", health_json(run.health())},
           {"steady_state",
            {{"from_strain", s.from_strain},
             {"rows", s.rows},
@@ -67,6 +80,8 @@ v1::RunResult to_run_result(const RunParams& p, const SimpleShear& run,
   out.set_compression_reached(c.reached);
   out.set_compression_solid_fraction(c.solid_fraction);
   out.set_compression_sxx_over_syy(c.sxx_over_syy);
+  for (const HealthIssue& i : run.health().issues())
+    if (!i.fatal) out.add_warnings(describe(i));
   out.set_details_json(details.dump());
   return out;
 }

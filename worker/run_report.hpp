@@ -18,6 +18,9 @@ namespace granular {
 nlohmann::json run_summary(const RunParams& params, const std::string& params_hash,
                            const SimpleShear& run);
 
+// Run health in the summary ("health": status and issues) and as the result's warnings.
+nlohmann::json health_json(const RunHealth& health);
+
 v1::RunResult to_run_result(const RunParams& params, const SimpleShear& run,
                             const nlohmann::json& details);
 

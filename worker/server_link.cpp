@@ -254,11 +254,12 @@ void ServerLink::complete(const std::string& run_id, const v1::RunResult& result
         }));
 }
 
-void ServerLink::fail(const std::string& run_id, const std::string& error) {
+void ServerLink::fail(const std::string& run_id, const std::string& error, bool permanent) {
   v1::FailRunRequest req;
   req.set_worker_id(worker_id_);
   req.set_run_id(run_id);
   req.set_error(error);
+  req.set_permanent(permanent);
   v1::CompleteRunResponse resp;
   check("FailRun", with_retry("FailRun", [&] {
           auto ctx = context(kCallDeadline);

@@ -61,7 +61,8 @@ class ServerLink {
   bool download(const std::string& run_id, const std::string& kind,
                 const std::filesystem::path& file);
   void complete(const std::string& run_id, const v1::RunResult& result);
-  void fail(const std::string& run_id, const std::string& error);
+  // `permanent`: another attempt would fail the same way; the run is FAILED at once.
+  void fail(const std::string& run_id, const std::string& error, bool permanent = false);
 
  private:
   // Runs `call` (which fills a grpc::Status) until it is not a transient failure.

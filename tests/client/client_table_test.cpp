@@ -174,11 +174,32 @@ TEST(ClientResults, CsvHasMeanAndStdColumnsAndQuotesNames) {
   EXPECT_EQ(lines[0],
             "run_id,name,case,size_span,seed,from_strain,rows,solid_fraction_mean,"
             "solid_fraction_std,q_over_p_mean,q_over_p_std,p_mean,p_std,coordination_mean,"
-            "coordination_std,floating_fraction_mean,floating_fraction_std,reused_from");
+            "coordination_std,floating_fraction_mean,floating_fraction_std,reused_from,warnings");
   EXPECT_EQ(lines[1],
             "run-a,A-S0.000-seed1,A,0,1,0.24,25,0.81234,0.0021,0.4123,0.031,0,0,3.9,"
-            "0.12,0.1,0.01,");
+            "0.12,0.1,0.01,,");
   EXPECT_EQ(lines[2].rfind("run-b,\"A-S0.500-seed1, \"\"copy\"\"\",A,0.5,", 0), 0U) << lines[2];
+}
+
+TEST(ClientResults, RunHealthWarningsShowInTheNoteTheCsvAndTheBlock) {
+  granular::v1::GetResultsResponse r = two_results();
+  granular::v1::RunResult* first = r.mutable_results(0);
+  first->add_warnings("wall_load: top wall normal stress 0.5 at strain 0.1, outside [0.60, 1.67] P");
+  first->add_warnings("kinetic_energy: kinetic energy 9 at strain 0.2, above 5 times (3 rows)");
+  const auto table = lines_of(render_results_table(r));
+  EXPECT_NE(table[1].find("warning: wall_load, kinetic_energy"), std::string::npos) << table[1];
+  // The second run's note is unchanged: reused, no warning.
+  EXPECT_EQ(table[2].find("warning"), std::string::npos) << table[2];
+  const auto csv = lines_of(render_results_csv(r));
+  EXPECT_NE(csv[1].find(",\"wall_load: top wall normal stress 0.5 at strain 0.1, outside [0.60, "
+                        "1.67] P; kinetic_energy: "),
+            std::string::npos)
+      << csv[1];
+  const std::string block = render_result_block(*first);
+  EXPECT_NE(block.find("warning: kinetic_energy: kinetic energy 9 at strain 0.2, above 5 times "
+                       "(3 rows)\n"),
+            std::string::npos)
+      << block;
 }
 
 TEST(ClientResults, SeriesColumnsAreMetricRowFieldsInOrder) {

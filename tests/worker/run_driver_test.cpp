@@ -52,6 +52,7 @@ class RecordingSink : public RunSink {
   bool stop_now = false;
   nlohmann::json summary;
   ShearPhase stopped_phase = ShearPhase::Done;
+  std::string failed_check;
 
   std::unique_ptr<SimpleShear> resume(const RunParams& params) override {
     calls.push_back("resume");
@@ -78,6 +79,11 @@ class RecordingSink : public RunSink {
   void on_stopped(SimpleShear& run) override {
     calls.push_back("stopped");
     stopped_phase = run.phase();
+  }
+  void on_failed(SimpleShear&, const HealthIssue& failure, const nlohmann::json& s) override {
+    calls.push_back("failed");
+    failed_check = failure.check;
+    summary = s;
   }
   void on_finished(SimpleShear&, const nlohmann::json& s) override {
     calls.push_back("finished");
@@ -130,6 +136,27 @@ TEST(RunDriver, StopDuringCompressionReportsAnUncompressedRun) {
   EXPECT_EQ(sink.calls.back(), "stopped");
   EXPECT_EQ(sink.stopped_phase, ShearPhase::Built);
   EXPECT_TRUE(sink.rows.empty());
+}
+
+TEST(RunDriver, RunEndedByRunHealthIsReportedFailedNotFinished) {
+  // At I = 1 the shear is a collisional flow, not the dense one a run stands for: the sample,
+  // hit at 900 P by the top wall at the start, dilates until its solid fraction is 0.15 below
+  // the compressed one (run health's "solid_fraction", at strain 0.44 of 0.5).
+  RunParams p = tiny_run();
+  p.inertial_number = 1.0;
+  p.target_strain = 0.5;
+  p.output_every_strain = 0.01;
+  RecordingSink sink;
+  EXPECT_EQ(drive_run(p, canonical_run_hash(p), options(), sink), DriveResult::Failed);
+  EXPECT_EQ(sink.calls.back(), "failed");
+  EXPECT_EQ(std::count(sink.calls.begin(), sink.calls.end(), "finished"), 0);
+  EXPECT_EQ(sink.failed_check, "solid_fraction");
+  bool reported = false;
+  for (const auto& issue : sink.summary["health"]["issues"])
+    reported = reported || (issue.value("fatal", false) && issue.value("check", "") == "solid_fraction");
+  EXPECT_TRUE(reported) << sink.summary["health"].dump();
+  EXPECT_EQ(sink.summary["health"].value("status", ""), "failed");
+  ASSERT_FALSE(sink.rows.empty());
 }
 
 TEST(RunDriver, RunResumedFromItsCheckpointContinuesBitForBit) {

@@ -1,0 +1,175 @@
+// Run health (protocol/run_health.hpp): each check trips on a row that departs from the dense
+// flow under P in its way, and only on it; a warning counts its rows, a failure ends the checks.
+#include "protocol/run_health.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
+
+namespace granular {
+namespace {
+
+constexpr double kP = 2.0;
+constexpr double kNuC = 0.80;
+constexpr double kFlowEnergy = 0.5;
+
+SeriesRow sound(double strain) {
+  SeriesRow r;
+  r.strain = strain;
+  r.solid_fraction = 0.79;
+  r.sxx = 1.9;
+  r.syy = 2.1;
+  r.sxy = 0.6;
+  r.wall_normal = 2.05;
+  r.kinetic_energy = 0.4;
+  return r;
+}
+
+RunHealth health() {
+  return RunHealth(kP, kNuC, kFlowEnergy);
+}
+
+TEST(RunHealth, SoundRowsRaiseNothing) {
+  RunHealth h = health();
+  for (int i = 0; i <= 100; ++i)
+    EXPECT_EQ(h.check_row(sound(0.01 * i)), nullptr);
+  CompressionReport c;
+  c.reached = true;
+  c.sxx_over_syy = 1.05;
+  h.check_compression(c);
+  h.check_convergence(5, 1000);
+  h.note_unglued(0, 10.0);
+  EXPECT_STREQ(h.status(), "ok");
+  EXPECT_TRUE(h.issues().empty());
+}
+
+struct Trip {
+  const char* check;
+  bool fatal;
+  void (*spoil)(SeriesRow&);
+};
+
+TEST(RunHealth, EachRowCheckTripsOnItsDeparture) {
+  const Trip trips[] = {
+      {"stress", true, [](SeriesRow& r) { r.sxx = 1001.0 * kP; }},
+      {"stress", false, [](SeriesRow& r) { r.syy = -11.0 * kP; }},
+      {"stress", true, [](SeriesRow& r) { r.sxy = std::numeric_limits<double>::quiet_NaN(); }},
+      {"solid_fraction", true, [](SeriesRow& r) { r.solid_fraction = kNuC - 0.16; }},
+      {"solid_fraction", false, [](SeriesRow& r) { r.solid_fraction = kNuC - 0.08; }},
+      {"wall_load", false, [](SeriesRow& r) { r.wall_normal = 0.5 * kP; }},
+      {"wall_load", false, [](SeriesRow& r) { r.wall_normal = 1.8 * kP; }},
+      {"wall_load", false, [](SeriesRow& r) { r.wall_normal = 0.1 * kP; }},  // one row only
+      {"kinetic_energy", false, [](SeriesRow& r) { r.kinetic_energy = 5.1 * kFlowEnergy; }},
+  };
+  for (const Trip& t : trips) {
+    RunHealth h = health();
+    EXPECT_EQ(h.check_row(sound(0.0)), nullptr);
+    SeriesRow bad = sound(0.25);
+    t.spoil(bad);
+    const HealthIssue* f = h.check_row(bad);
+    EXPECT_EQ(f != nullptr, t.fatal) << t.check;
+    ASSERT_EQ(h.issues().size(), 1u) << t.check;
+    const HealthIssue& i = h.issues()[0];
+    EXPECT_EQ(i.check, t.check);
+    EXPECT_EQ(i.fatal, t.fatal);
+    EXPECT_DOUBLE_EQ(i.strain, 0.25);
+    EXPECT_NE(i.message.find("0.25"), std::string::npos) << i.message;
+    EXPECT_STREQ(h.status(), t.fatal ? "failed" : "warning");
+    EXPECT_EQ(h.failed(), t.fatal);
+  }
+}
+
+TEST(RunHealth, WallUnloadedForFiveRowsOverAFewPercentStrainFailsTheRun) {
+  RunHealth h = health();
+  h.check_row(sound(0.0));
+  auto unloaded = [](double strain) {
+    SeriesRow r = sound(strain);
+    r.wall_normal = 0.0;
+    return r;
+  };
+  // Rows every 0.05 of strain: four unloaded rows, a loaded one (the count starts again), then
+  // five unloaded rows (0.25 of strain) end the run.
+  for (int i = 1; i <= 4; ++i)
+    EXPECT_EQ(h.check_row(unloaded(0.05 * i)), nullptr) << i;
+  EXPECT_EQ(h.check_row(sound(0.25)), nullptr);
+  for (int i = 6; i <= 10; ++i)
+    EXPECT_EQ(h.check_row(unloaded(0.05 * i)) != nullptr, i == 10) << i;
+  ASSERT_TRUE(h.failed());
+  EXPECT_EQ(h.failure()->check, "wall_load");
+  EXPECT_NE(h.failure()->message.find("lost the sample"), std::string::npos);
+  EXPECT_NE(h.failure()->message.find("from strain 0.3000"), std::string::npos)
+      << h.failure()->message;
+
+  // Rows every 0.01: a light wall bouncing off a fast shear for five rows (0.05 of strain)
+  // only warns; the run fails once the wall has been away for 0.2 of strain (twenty rows).
+  RunHealth bouncing = health();
+  bouncing.check_row(sound(0.0));
+  for (int i = 1; i <= 22; ++i)
+    EXPECT_EQ(bouncing.check_row(unloaded(0.01 * i)) != nullptr, i >= 20) << i;
+}
+
+TEST(RunHealth, FirstRowWallIsNotJudged) {
+  // The row at strain 0 is the state at the start of the shear, not a mean over steps.
+  RunHealth h = health();
+  SeriesRow r = sound(0.0);
+  r.wall_normal = 0.0;
+  EXPECT_EQ(h.check_row(r), nullptr);
+  EXPECT_TRUE(h.issues().empty());
+}
+
+TEST(RunHealth, WarningsCountTheirRowsAndKeepTheFirst) {
+  RunHealth h = health();
+  for (int i = 1; i <= 3; ++i) {
+    SeriesRow r = sound(0.1 * i);
+    r.kinetic_energy = 10.0 * kFlowEnergy;
+    h.check_row(r);
+  }
+  ASSERT_EQ(h.issues().size(), 1u);
+  EXPECT_EQ(h.issues()[0].rows, 3);
+  EXPECT_DOUBLE_EQ(h.issues()[0].strain, 0.1);
+  EXPECT_NE(describe(h.issues()[0]).find("kinetic_energy: "), std::string::npos);
+  EXPECT_NE(describe(h.issues()[0]).find("(3 rows)"), std::string::npos);
+}
+
+TEST(RunHealth, AfterAFailureNothingMoreIsChecked) {
+  RunHealth h = health();
+  SeriesRow r = sound(0.1);
+  r.solid_fraction = 0.2;
+  const HealthIssue* f = h.check_row(r);
+  ASSERT_NE(f, nullptr);
+  SeriesRow later = sound(0.2);
+  later.kinetic_energy = 100.0;
+  EXPECT_EQ(h.check_row(later), f);
+  EXPECT_EQ(h.issues().size(), 1u);
+}
+
+TEST(RunHealth, CompressionConvergenceAndGluedLayers) {
+  RunHealth h = health();
+  CompressionReport c;
+  c.reached = false;
+  c.steps = 20000;
+  h.check_compression(c);
+  CompressionReport skewed;
+  skewed.reached = true;
+  skewed.sxx_over_syy = 0.83;
+  h.check_compression(skewed);
+  h.check_convergence(11, 1000);
+  h.note_unglued(2, 7.8);
+  ASSERT_EQ(h.issues().size(), 3u);  // both compression findings under one check
+  EXPECT_EQ(h.issues()[0].check, "compression");
+  EXPECT_EQ(h.issues()[0].rows, 2);
+  EXPECT_NE(h.issues()[0].message.find("did not meet its criteria"), std::string::npos);
+  EXPECT_EQ(h.issues()[1].check, "convergence");
+  EXPECT_NE(h.issues()[1].message.find("11 of 1000"), std::string::npos);
+  EXPECT_EQ(h.issues()[2].check, "glued_layers");
+  EXPECT_FALSE(h.failed());
+  EXPECT_STREQ(h.status(), "warning");
+  // 1 % exactly is not a warning.
+  RunHealth edge = health();
+  edge.check_convergence(10, 1000);
+  EXPECT_TRUE(edge.issues().empty());
+}
+
+}  // namespace
+}  // namespace granular
