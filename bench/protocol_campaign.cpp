@@ -8,8 +8,10 @@
 // The configurations are drawn, reproducibly for a --seed, from: case A, B or CUSTOM (a table
 // with its most elongated grains in the middle of the size range); S in {0, 0.3, 0.6, 0.9,
 // 0.95}; lambda_max 2 or 5 (10 for one run in ten); 50, 100 or 300 grains; I in {1e-3, 1e-2,
-// 1e-1}; NLGS tolerance in {1e-2, 1e-3, 1e-4}; the sample's seed. Each run is sheared to
-// --strain, or fewer steps when that takes more than --max-shear-steps.
+// 1e-1}; NLGS tolerance in {1e-2, 1e-3, 1e-4}; the sample's seed. Each run is compressed within
+// --compress-steps and sheared to --strain, or less when that takes more than
+// --max-shear-steps (the start of the shear, where the glued layers meet and the top wall
+// starts, is always covered).
 //
 // The departures read off each run (a run may show several):
 //   exception       the engine or the protocol refused the run (with its message)
@@ -88,7 +90,7 @@ std::vector<Config> draw_configs(int runs, std::uint64_t seed, double strain) {
   return out;
 }
 
-Outcome run_one(RunParams p, std::int64_t max_shear_steps) {
+Outcome run_one(RunParams p, std::int64_t max_shear_steps, std::int64_t compress_steps) {
   Outcome o;
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -101,7 +103,7 @@ Outcome run_one(RunParams p, std::int64_t max_shear_steps) {
       p.checkpoint_every_strain = budget;
     }
     SimpleShear run(p);
-    const CompressionReport c = run.compress();
+    const CompressionReport c = run.compress(compress_steps);
     o.nu_c = c.solid_fraction;
     o.sxx_syy = c.sxx_over_syy;
     double longest = 0.0;
@@ -173,13 +175,16 @@ int main(int argc, char** argv) {
   int runs = 60, jobs = 2;
   std::uint64_t seed = 1;
   double strain = 0.2;
-  std::int64_t max_shear_steps = 20000;
+  std::int64_t max_shear_steps = 20000, compress_steps = 20000;
   std::string csv;
   app.add_option("--runs", runs, "Configurations drawn")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--jobs", jobs, "Runs at once")->check(CLI::Range(1, 256))->capture_default_str();
   app.add_option("--seed", seed, "Seed of the draw of configurations")->capture_default_str();
   app.add_option("--strain", strain, "Shear strain of each run")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-shear-steps", max_shear_steps, "Shear steps at most per run (the strain is cut to fit)")
+      ->check(CLI::Range(std::int64_t(1), std::int64_t(100000000)))
+      ->capture_default_str();
+  app.add_option("--compress-steps", compress_steps, "Step budget of each compression")
       ->check(CLI::Range(std::int64_t(1), std::int64_t(100000000)))
       ->capture_default_str();
   app.add_option("--csv", csv, "One line per run");
@@ -194,7 +199,7 @@ int main(int argc, char** argv) {
   for (int j = 0; j < jobs; ++j)
     team.emplace_back([&] {
       for (std::size_t i; (i = next++) < configs.size();) {
-        outcomes[i] = run_one(configs[i].params, max_shear_steps);
+        outcomes[i] = run_one(configs[i].params, max_shear_steps, compress_steps);
         std::lock_guard lock(print);
         std::fprintf(stderr, "\r%zu/%zu runs", ++done, configs.size());
       }

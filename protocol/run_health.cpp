@@ -63,7 +63,7 @@ void RunHealth::check_compression(const CompressionReport& c) {
          format("compression did not meet its criteria in %.0f steps (nu %.4f, p %.4f)",
                 double(c.steps), c.solid_fraction, c.p));
   if (c.reached && std::abs(c.sxx_over_syy - 1.0) > kAnisotropyWarn)
-    warn("compression", 0.0,
+    warn("isotropy", 0.0,
          format("compressed state not isotropic: sxx/syy %.3f, outside 1 +- %.2f", c.sxx_over_syy,
                 kAnisotropyWarn));
 }
@@ -135,6 +135,20 @@ void RunHealth::note_unglued(int grains, double height) {
          format("%.0f grain(s) touching a wall reached the other wall's layer (sample %.3f high) "
                 "and were left free: the sample is few grains high",
                 double(grains), height));
+}
+
+void RunHealth::note_cell(std::int64_t floor_steps, double height, double period,
+                          double longest) {
+  if (floor_steps > 0)
+    warn("period_floor", 0.0,
+         format("the compression held the period at 2.2 longest grains (%.3f) for %.0f steps: "
+                "the sample is too narrow for its grains",
+                2.2 * longest, double(floor_steps)));
+  if (longest > 0.0 && (height < 2.0 * longest || period < 2.0 * longest))
+    warn("thin_sample", 0.0,
+         format("the compressed sample is %.2f longest grains high and %.2f wide (longest %.3f): "
+                "too few grains for their size span and elongation",
+                height / longest, period / longest, longest));
 }
 
 const char* RunHealth::status() const {

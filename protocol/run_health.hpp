@@ -9,9 +9,12 @@
 //   wall_load        wall stress < 0.2 P, 5 rows running      wall stress < 0.6 P or > 1.67 P
 //                    over 0.2 of strain or more
 //   kinetic_energy   -                                        KE > 5 E_flow
-//   compression      -                                        criteria not met; |sxx/syy - 1| > 0.1
+//   compression      -                                        criteria not met
+//   isotropy         -                                        compressed |sxx/syy - 1| > 0.1
 //   convergence      -                                        > 1 % of shear steps at the sweep cap
 //   glued_layers     -                                        grains touching a wall left free
+//   period_floor     -                                        period held at 2.2 longest grains
+//   thin_sample      -                                        height or period < 2 longest grains
 //
 // nu_c is the compressed solid fraction, E_flow = M v^2 / 6 the kinetic energy of the mean shear
 // profile (grain mass M, top wall velocity v). The top wall starts at full speed, so the first
@@ -55,6 +58,9 @@ class RunHealth {
   // At the end of the shear: steps that hit the sweep cap, of the shear steps taken.
   void check_convergence(std::int64_t steps_not_converged, std::int64_t shear_steps);
   void note_unglued(int grains, double height);
+  // The compressed cell against the longest grain: the period held at its floor for
+  // `floor_steps` compression steps, or a height or period below 2 longest grains.
+  void note_cell(std::int64_t floor_steps, double height, double period, double longest);
 
   bool failed() const { return fatal_ >= 0; }
   const HealthIssue* failure() const { return failed() ? &issues_[std::size_t(fatal_)] : nullptr; }

@@ -13,7 +13,8 @@ namespace granular {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'R', 'N', 'S', 'H', 'E', 'A', 'R'};
-// 2 adds the count of grains left unglued at the start of the shear; 1 is read as none.
+// 2 adds the count of grains left unglued at the start of the shear and of the compression
+// steps with the period at its floor; 1 is read as none of either.
 constexpr std::uint32_t kVersion = 2;
 
 template <class T>
@@ -66,6 +67,7 @@ void SimpleShear::save_checkpoint(std::ostream& out) const {
   for (const SeriesRow& r : series_)
     put(out, r);
   put(out, static_cast<std::int32_t>(unglued_));
+  put(out, period_floor_steps_);
   world_.save(out);
   if (!out) throw std::runtime_error("shear checkpoint: write failed");
 }
@@ -113,7 +115,11 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
   for (SeriesRow& r : series)
     get(in, r);
   std::int32_t unglued = 0;
-  if (version >= 2) get(in, unglued);
+  std::int64_t period_floor_steps = 0;
+  if (version >= 2) {
+    get(in, unglued);
+    get(in, period_floor_steps);
+  }
   SimpleShear s(Resume{}, params, World::load(in));
   s.bottom_ = bottom;
   s.top_ = top;
@@ -130,6 +136,7 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
   s.sums_ = sums;
   s.series_ = std::move(series);
   s.unglued_ = unglued;
+  s.period_floor_steps_ = period_floor_steps;
   // Run health is a function of the compression and the rows: replayed, not stored.
   if (s.phase_ != ShearPhase::Built && s.phase_ != ShearPhase::Compressed) {
     s.start_health();

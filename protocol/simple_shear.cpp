@@ -83,6 +83,15 @@ double SimpleShear::wall_level(ContactorId wall) const {
   return world_.bodies().position[b].y() + world_.contactors().offset[wall].y();
 }
 
+double SimpleShear::longest_grain() const {
+  const ContactorTable& c = world_.contactors();
+  double longest = 0.0;
+  for (ContactorId k = 0; k < c.size(); ++k)
+    if (c.kind[k] != ShapeKind::Wall)
+      longest = std::max(longest, 2.0 * (c.radius[k] + c.half_length[k]));
+  return longest;
+}
+
 double SimpleShear::height() const {
   return wall_level(top_wall_) - wall_level(bottom_wall_);
 }
@@ -178,6 +187,7 @@ CompressionReport SimpleShear::compress(std::int64_t max_steps,
   // horizontal stress: M dL'/dt = (sigma_xx - P) h, integrated explicitly once per step
   // (a barostat). The vertical direction is the top wall under the force P L.
   const double period_mass = world_.bodies().mass[top_];
+  const double period_floor = 2.2 * longest_grain();
   double period_rate = 0.0;
   std::deque<double> nu, pr, sx, sy;
   std::vector<ContactRecord> records;
@@ -189,6 +199,15 @@ CompressionReport SimpleShear::compress(std::int64_t max_steps,
     const double L = world_.period_length(), h = height();
     const StressState st = contact_stress(world_, records, L * h);
     period_rate += dt * (st.xx - P) * h / period_mass;
+    // The engine needs every grain shorter than half the period, and the barostat of a sample
+    // few grains wide can shrink the period that far: a campaign of small samples (40 runs,
+    // S up to 0.95, lambda up to 10) had 7 stop with the broad phase's refusal. The period is
+    // held at 2.2 longest grains instead, and the run warned (the sample cannot be compressed
+    // isotropically any more).
+    if (period_rate < 0.0 && L + period_rate * dt < period_floor) {
+      period_rate = std::min(0.0, (period_floor - L) / dt);
+      ++period_floor_steps_;
+    }
     world_.set_period_rate(period_rate);
     world_.set_force(top_, kY, -P * L);
     if (s % sample_every != 0) continue;
@@ -321,6 +340,7 @@ void SimpleShear::start_health() {
   health_ = RunHealth(params_.pressure, compression_.solid_fraction,
                       grain_area_ * wall_velocity_ * wall_velocity_ / 6.0);
   health_.check_compression(compression_);
+  health_.note_cell(period_floor_steps_, compression_.height, compression_.period, longest_grain());
   health_.note_unglued(unglued_, h0_);
 }
 

@@ -92,6 +92,11 @@ class SimpleShear {
   // Grains touching a wall at the end of the compression that were left free (start of the
   // shear) because the glued layers would have reached each other.
   int unglued() const { return unglued_; }
+  // The length of the longest grain, lambda d.
+  double longest_grain() const;
+  // Compression steps in which the barostat was kept from shrinking the period below 2.2
+  // longest grains (the engine's limit is 2).
+  std::int64_t period_floor_steps() const { return period_floor_steps_; }
   // The checks of the flow on the compression and every row (protocol/run_health.hpp).
   const RunHealth& health() const { return health_; }
   std::int64_t shear_steps_total() const;
@@ -131,6 +136,7 @@ class SimpleShear {
   double h0_ = 0.0;
   std::int64_t shear_step_ = 0;  // steps taken in the shear phase
   int unglued_ = 0;  // grains touching a wall left free so that the glued layers cannot meet
+  std::int64_t period_floor_steps_ = 0;  // compression steps with the period held at its floor
   RunHealth health_;
   // A fresh RunHealth for the shear, with the compression's checks (start and resume).
   void start_health();

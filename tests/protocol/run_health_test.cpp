@@ -156,13 +156,23 @@ TEST(RunHealth, CompressionConvergenceAndGluedLayers) {
   h.check_compression(skewed);
   h.check_convergence(11, 1000);
   h.note_unglued(2, 7.8);
-  ASSERT_EQ(h.issues().size(), 3u);  // both compression findings under one check
+  h.note_cell(120, 3.0, 18.0, 8.2);  // held at the floor; 0.37 longest grains high
+  h.note_cell(0, 20.0, 20.0, 8.2);   // 2.4 longest grains each way: nothing
+  ASSERT_EQ(h.issues().size(), 6u);
   EXPECT_EQ(h.issues()[0].check, "compression");
-  EXPECT_EQ(h.issues()[0].rows, 2);
   EXPECT_NE(h.issues()[0].message.find("did not meet its criteria"), std::string::npos);
-  EXPECT_EQ(h.issues()[1].check, "convergence");
-  EXPECT_NE(h.issues()[1].message.find("11 of 1000"), std::string::npos);
-  EXPECT_EQ(h.issues()[2].check, "glued_layers");
+  EXPECT_EQ(h.issues()[1].check, "isotropy");
+  EXPECT_NE(h.issues()[1].message.find("0.830"), std::string::npos) << h.issues()[1].message;
+  EXPECT_EQ(h.issues()[2].check, "convergence");
+  EXPECT_NE(h.issues()[2].message.find("11 of 1000"), std::string::npos);
+  EXPECT_EQ(h.issues()[3].check, "glued_layers");
+  EXPECT_EQ(h.issues()[4].check, "period_floor");
+  EXPECT_NE(h.issues()[4].message.find("120 steps"), std::string::npos) << h.issues()[4].message;
+  EXPECT_EQ(h.issues()[5].check, "thin_sample");
+  EXPECT_NE(h.issues()[5].message.find("0.37 longest grains high"), std::string::npos)
+      << h.issues()[5].message;
+  for (const HealthIssue& i : h.issues())
+    EXPECT_EQ(describe(i).find("rows)"), std::string::npos) << describe(i);
   EXPECT_FALSE(h.failed());
   EXPECT_STREQ(h.status(), "warning");
   // 1 % exactly is not a warning.
