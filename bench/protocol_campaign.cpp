@@ -121,8 +121,8 @@ Outcome run_one(RunParams p, std::int64_t max_shear_steps, std::int64_t compress
       double area = 0.0;
       for (ContactorId i = 0; i < k.size(); ++i)
         if (k.kind[i] != ShapeKind::Wall)
-          area += 3.141592653589793 * k.radius[i] * k.radius[i] +
-                  4.0 * k.radius[i] * k.half_length[i];
+          area +=
+              3.141592653589793 * k.radius[i] * k.radius[i] + 4.0 * k.radius[i] * k.half_length[i];
       return area * run.wall_velocity() * run.wall_velocity() / 6.0;
     }();
     o.min_nu = 1.0;
@@ -146,7 +146,8 @@ Outcome run_one(RunParams p, std::int64_t max_shear_steps, std::int64_t compress
     if (kinetic) o.departures.push_back("kinetic");
     if (p_rows > 0) {
       const double p_mean = p_sum / p_rows;
-      const double measured = run.shear_rate() * run.mean_size() / std::sqrt(std::max(p_mean, 1e-300));
+      const double measured =
+          run.shear_rate() * run.mean_size() / std::sqrt(std::max(p_mean, 1e-300));
       if (std::abs(measured / p.inertial_number - 1.0) > 0.5) o.departures.push_back("inertial");
     }
     const auto& st = run.world().stats();
@@ -177,11 +178,16 @@ int main(int argc, char** argv) {
   double strain = 0.2;
   std::int64_t max_shear_steps = 20000, compress_steps = 20000;
   std::string csv;
-  app.add_option("--runs", runs, "Configurations drawn")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--runs", runs, "Configurations drawn")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   app.add_option("--jobs", jobs, "Runs at once")->check(CLI::Range(1, 256))->capture_default_str();
   app.add_option("--seed", seed, "Seed of the draw of configurations")->capture_default_str();
-  app.add_option("--strain", strain, "Shear strain of each run")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--max-shear-steps", max_shear_steps, "Shear steps at most per run (the strain is cut to fit)")
+  app.add_option("--strain", strain, "Shear strain of each run")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-shear-steps", max_shear_steps,
+                 "Shear steps at most per run (the strain is cut to fit)")
       ->check(CLI::Range(std::int64_t(1), std::int64_t(100000000)))
       ->capture_default_str();
   app.add_option("--compress-steps", compress_steps, "Step budget of each compression")

@@ -266,7 +266,7 @@ RunState Store::fail_run(const std::string& run_id, const std::string& worker_id
     max_attempts = static_cast<int>(q->int64(1));
     cancelled = q->int64(2) != 0;
   }
-  const RunState state = cancelled                              ? RunState::Cancelled
+  const RunState state = cancelled                               ? RunState::Cancelled
                          : !permanent && attempts < max_attempts ? RunState::Queued
                                                                  : RunState::Failed;
   end_lease(db_, run_id, state, error,

@@ -10,18 +10,18 @@ namespace granular {
 namespace {
 
 // Failure and warning bounds (protocol/run_health.hpp).
-constexpr double kStressFail = 1000.0;         // |sigma_ij| / P
-constexpr double kStressWarn = 10.0;           // |sigma_ij| / P
-constexpr double kSolidFractionFail = 0.15;    // nu_c - nu
-constexpr double kSolidFractionWarn = 0.07;    // nu_c - nu
-constexpr double kWallFail = 0.2;              // wall normal stress / P ...
-constexpr int kWallFailRows = 5;               // ... in this many rows in a row,
-constexpr double kWallFailStrain = 0.2;        // ... spanning at least this much strain
-constexpr double kWallWarnLow = 0.6;           // wall normal stress / P
-constexpr double kWallWarnHigh = 1.0 / 0.6;    // wall normal stress / P
-constexpr double kKineticWarn = 5.0;           // KE / E_flow
-constexpr double kAnisotropyWarn = 0.1;        // |sxx/syy - 1| after compression
-constexpr double kNotConvergedWarn = 0.01;     // fraction of shear steps at the sweep cap
+constexpr double kStressFail = 1000.0;       // |sigma_ij| / P
+constexpr double kStressWarn = 10.0;         // |sigma_ij| / P
+constexpr double kSolidFractionFail = 0.15;  // nu_c - nu
+constexpr double kSolidFractionWarn = 0.07;  // nu_c - nu
+constexpr double kWallFail = 0.2;            // wall normal stress / P ...
+constexpr int kWallFailRows = 5;             // ... in this many rows in a row,
+constexpr double kWallFailStrain = 0.2;      // ... spanning at least this much strain
+constexpr double kWallWarnLow = 0.6;         // wall normal stress / P
+constexpr double kWallWarnHigh = 1.0 / 0.6;  // wall normal stress / P
+constexpr double kKineticWarn = 5.0;         // KE / E_flow
+constexpr double kAnisotropyWarn = 0.1;      // |sxx/syy - 1| after compression
+constexpr double kNotConvergedWarn = 0.01;   // fraction of shear steps at the sweep cap
 
 std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
   char buf[256];
@@ -95,9 +95,9 @@ const HealthIssue* RunHealth::check_row(const SeriesRow& r) {
   }
   // Each row is a mean over the strain since the previous one, so the unloaded rows span
   // rows times the row spacing.
-  const double span = unloaded_rows_ > 1 ? (r.strain - unloaded_from_) * unloaded_rows_ /
-                                               double(unloaded_rows_ - 1)
-                                         : 0.0;
+  const double span =
+      unloaded_rows_ > 1 ? (r.strain - unloaded_from_) * unloaded_rows_ / double(unloaded_rows_ - 1)
+                         : 0.0;
   if (unloaded_rows_ >= kWallFailRows && span >= kWallFailStrain - 1e-9)
     return fail("wall_load", r.strain,
                 format("top wall normal stress below %.1f P in every row from strain %.4f to "
@@ -113,8 +113,8 @@ const HealthIssue* RunHealth::check_row(const SeriesRow& r) {
                 r.solid_fraction, r.strain, nu_c_ - kSolidFractionWarn, nu_c_));
   if (!first && (r.wall_normal < kWallWarnLow * P || r.wall_normal > kWallWarnHigh * P))
     warn("wall_load", r.strain,
-         format("top wall normal stress %.4f at strain %.4f, outside [%.2f, %.2f] P",
-                r.wall_normal, r.strain, kWallWarnLow, kWallWarnHigh));
+         format("top wall normal stress %.4f at strain %.4f, outside [%.2f, %.2f] P", r.wall_normal,
+                r.strain, kWallWarnLow, kWallWarnHigh));
   if (flow_energy_ > 0.0 && r.kinetic_energy > kKineticWarn * flow_energy_)
     warn("kinetic_energy", r.strain,
          format("kinetic energy %.4g at strain %.4f, above %.0f times the shear profile's %.4g",
@@ -137,13 +137,14 @@ void RunHealth::note_unglued(int grains, double height) {
                 double(grains), height));
 }
 
-void RunHealth::note_cell(std::int64_t floor_steps, double height, double period,
+void RunHealth::note_cell(std::int64_t floor_steps, double floor, double height, double period,
                           double longest) {
   if (floor_steps > 0)
     warn("period_floor", 0.0,
-         format("the compression held the period at 2.2 longest grains (%.3f) for %.0f steps: "
+         format("the compression held the period at its floor (%.3f, twice the widest box a "
+                "grain can have) for %.0f steps: "
                 "the sample is too narrow for its grains",
-                2.2 * longest, double(floor_steps)));
+                floor, double(floor_steps)));
   if (longest > 0.0 && (height < 2.0 * longest || period < 2.0 * longest))
     warn("thin_sample", 0.0,
          format("the compressed sample is %.2f longest grains high and %.2f wide (longest %.3f): "

@@ -13,7 +13,7 @@
 //   isotropy         -                                        compressed |sxx/syy - 1| > 0.1
 //   convergence      -                                        > 1 % of shear steps at the sweep cap
 //   glued_layers     -                                        grains touching a wall left free
-//   period_floor     -                                        period held at 2.2 longest grains
+//   period_floor     -                                        period held at its floor
 //   thin_sample      -                                        height or period < 2 longest grains
 //
 // nu_c is the compressed solid fraction, E_flow = M v^2 / 6 the kinetic energy of the mean shear
@@ -58,9 +58,11 @@ class RunHealth {
   // At the end of the shear: steps that hit the sweep cap, of the shear steps taken.
   void check_convergence(std::int64_t steps_not_converged, std::int64_t shear_steps);
   void note_unglued(int grains, double height);
-  // The compressed cell against the longest grain: the period held at its floor for
-  // `floor_steps` compression steps, or a height or period below 2 longest grains.
-  void note_cell(std::int64_t floor_steps, double height, double period, double longest);
+  // The compressed cell against the longest grain: the period held at its floor (`floor`,
+  // SimpleShear::period_floor) for `floor_steps` compression steps, or a height or period
+  // below 2 longest grains.
+  void note_cell(std::int64_t floor_steps, double floor, double height, double period,
+                 double longest);
 
   bool failed() const { return fatal_ >= 0; }
   const HealthIssue* failure() const { return failed() ? &issues_[std::size_t(fatal_)] : nullptr; }
@@ -78,7 +80,7 @@ class RunHealth {
   double flow_energy_ = 0.0;
   std::vector<HealthIssue> issues_;
   int fatal_ = -1;
-  int unloaded_rows_ = 0;      // consecutive rows with the wall below the failure bound
+  int unloaded_rows_ = 0;       // consecutive rows with the wall below the failure bound
   double unloaded_from_ = 0.0;  // strain of the first of them
 };
 

@@ -92,6 +92,16 @@ double SimpleShear::longest_grain() const {
   return longest;
 }
 
+double SimpleShear::period_floor() const {
+  // The broad phase needs every box narrower than half the period. A box is as wide as its
+  // grain's extent in x plus the detection margin, which a turning grain changes from step to
+  // step, so the floor is twice the widest box any grain can have, with 5 % to spare. (Twice
+  // the widest box of the moment was tried: a grain turning flat while the period sat at that
+  // floor made its box too wide within a step.)
+  const double margin = 0.5 * (world_.settings().alert_distance + world_.settings().neighbour_skin);
+  return 2.1 * (longest_grain() + 2.0 * margin);
+}
+
 double SimpleShear::height() const {
   return wall_level(top_wall_) - wall_level(bottom_wall_);
 }
@@ -187,7 +197,7 @@ CompressionReport SimpleShear::compress(std::int64_t max_steps,
   // horizontal stress: M dL'/dt = (sigma_xx - P) h, integrated explicitly once per step
   // (a barostat). The vertical direction is the top wall under the force P L.
   const double period_mass = world_.bodies().mass[top_];
-  const double period_floor = 2.2 * longest_grain();
+  const double floor = period_floor();
   double period_rate = 0.0;
   std::deque<double> nu, pr, sx, sy;
   std::vector<ContactRecord> records;
@@ -199,13 +209,12 @@ CompressionReport SimpleShear::compress(std::int64_t max_steps,
     const double L = world_.period_length(), h = height();
     const StressState st = contact_stress(world_, records, L * h);
     period_rate += dt * (st.xx - P) * h / period_mass;
-    // The engine needs every grain shorter than half the period, and the barostat of a sample
-    // few grains wide can shrink the period that far: a campaign of small samples (40 runs,
-    // S up to 0.95, lambda up to 10) had 7 stop with the broad phase's refusal. The period is
-    // held at 2.2 longest grains instead, and the run warned (the sample cannot be compressed
-    // isotropically any more).
-    if (period_rate < 0.0 && L + period_rate * dt < period_floor) {
-      period_rate = std::min(0.0, (period_floor - L) / dt);
+    // The barostat of a sample few grains wide can shrink the period below what the broad
+    // phase accepts: a campaign of small samples (40 runs, S up to 0.95, lambda up to 10) had
+    // 7 stop with its refusal. The period is held at its floor instead, and the run warned
+    // (the sample cannot be compressed isotropically any more).
+    if (period_rate < 0.0 && L + period_rate * dt < floor) {
+      period_rate = std::min(0.0, (floor - L) / dt);
       ++period_floor_steps_;
     }
     world_.set_period_rate(period_rate);
@@ -340,7 +349,8 @@ void SimpleShear::start_health() {
   health_ = RunHealth(params_.pressure, compression_.solid_fraction,
                       grain_area_ * wall_velocity_ * wall_velocity_ / 6.0);
   health_.check_compression(compression_);
-  health_.note_cell(period_floor_steps_, compression_.height, compression_.period, longest_grain());
+  health_.note_cell(period_floor_steps_, period_floor(), compression_.height, compression_.period,
+                    longest_grain());
   health_.note_unglued(unglued_, h0_);
 }
 

@@ -94,8 +94,10 @@ class SimpleShear {
   int unglued() const { return unglued_; }
   // The length of the longest grain, lambda d.
   double longest_grain() const;
-  // Compression steps in which the barostat was kept from shrinking the period below 2.2
-  // longest grains (the engine's limit is 2).
+  // The least period the compression allows: twice the widest box a grain can have in the
+  // broad phase (its length plus the detection margin), with 5 % to spare.
+  double period_floor() const;
+  // Compression steps in which the barostat was kept from shrinking the period below it.
   std::int64_t period_floor_steps() const { return period_floor_steps_; }
   // The checks of the flow on the compression and every row (protocol/run_health.hpp).
   const RunHealth& health() const { return health_; }

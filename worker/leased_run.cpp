@@ -327,8 +327,8 @@ class LeasedRun final : public RunSink {
       return;
     }
     link_.upload(a_.run_id(), "archive", dir_ / "archive.h5");
-    link_.fail(a_.run_id(),
-               "run health: " + failure.check + ": " + failure.message, /*permanent=*/true);
+    link_.fail(a_.run_id(), "run health: " + failure.check + ": " + failure.message,
+               /*permanent=*/true);
     outcome_ = RunOutcome::Failed;
   }
 

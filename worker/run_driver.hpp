@@ -59,8 +59,8 @@ struct DriveOptions {
 enum class DriveResult { Finished, Stopped, Failed };
 
 // Runs `params` (whose canonical hash is `params_hash`) to its end, until the sink asks it to
-// stop, or until run health ends it. Throws what the protocol throws (std::invalid_argument for parameters it cannot run)
-// and what the sink throws.
+// stop, or until run health ends it. Throws what the protocol throws (std::invalid_argument for
+// parameters it cannot run) and what the sink throws.
 DriveResult drive_run(const RunParams& params, const std::string& params_hash,
                       const DriveOptions& options, RunSink& sink);
 

@@ -184,7 +184,8 @@ TEST(ClientResults, CsvHasMeanAndStdColumnsAndQuotesNames) {
 TEST(ClientResults, RunHealthWarningsShowInTheNoteTheCsvAndTheBlock) {
   granular::v1::GetResultsResponse r = two_results();
   granular::v1::RunResult* first = r.mutable_results(0);
-  first->add_warnings("wall_load: top wall normal stress 0.5 at strain 0.1, outside [0.60, 1.67] P");
+  first->add_warnings(
+      "wall_load: top wall normal stress 0.5 at strain 0.1, outside [0.60, 1.67] P");
   first->add_warnings("kinetic_energy: kinetic energy 9 at strain 0.2, above 5 times (3 rows)");
   const auto table = lines_of(render_results_table(r));
   EXPECT_NE(table[1].find("warning: wall_load, kinetic_energy"), std::string::npos) << table[1];

@@ -60,8 +60,8 @@ TEST_F(RunHealthTest, ThroughTheServiceTheRunFailsAtOnceAndIsNeverReused) {
   const v1::GetResultsResponse results = this->results(first.study().id());
   EXPECT_EQ(results.results_size(), 0);
   // The archive of the failed run is kept, for a look at the state it failed in.
-  const auto artifacts = query_db(server().db_path(),
-                                  "SELECT kind FROM artifacts WHERE run_id = '" + run.id() + "'");
+  const auto artifacts =
+      query_db(server().db_path(), "SELECT kind FROM artifacts WHERE run_id = '" + run.id() + "'");
   bool archive = false;
   for (const auto& row : artifacts)
     archive = archive || row.at(0) == "archive";

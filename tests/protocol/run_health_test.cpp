@@ -156,8 +156,8 @@ TEST(RunHealth, CompressionConvergenceAndGluedLayers) {
   h.check_compression(skewed);
   h.check_convergence(11, 1000);
   h.note_unglued(2, 7.8);
-  h.note_cell(120, 3.0, 18.0, 8.2);  // held at the floor; 0.37 longest grains high
-  h.note_cell(0, 20.0, 20.0, 8.2);   // 2.4 longest grains each way: nothing
+  h.note_cell(120, 17.5, 3.0, 18.0, 8.2);  // held at the floor; 0.37 longest grains high
+  h.note_cell(0, 17.5, 20.0, 20.0, 8.2);   // 2.4 longest grains each way: nothing
   ASSERT_EQ(h.issues().size(), 6u);
   EXPECT_EQ(h.issues()[0].check, "compression");
   EXPECT_NE(h.issues()[0].message.find("did not meet its criteria"), std::string::npos);

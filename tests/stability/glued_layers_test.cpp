@@ -56,7 +56,10 @@ TEST(GluedLayers, SampleWithAGrainSpanningItStaysDenseAndLoaded) {
   const RunParams p = expand_runs(parse_study_json(kFaultStudy)).at(0);
   SimpleShear run(p);
   const CompressionReport c = run.compress();
-  ASSERT_TRUE(c.reached);
+  // Its period would shrink below twice its longest grain (8 long), so it is held there: the
+  // compression cannot meet its criteria, and run health says so.
+  EXPECT_GT(run.period_floor_steps(), 0);
+  EXPECT_FALSE(c.stopped);
   // The case still is what it was built to be: a grain touching a wall reaches the other
   // layer, and is left free.
   EXPECT_GE(run.unglued(), 1);
@@ -67,9 +70,8 @@ TEST(GluedLayers, SampleWithAGrainSpanningItStaysDenseAndLoaded) {
   for (BodyId b = 0; b < w.bodies().size(); ++b)
     if (w.bodies().has_wall[b]) walls.push_back(b);
   ASSERT_EQ(walls.size(), 2u);
-  const BodyId bottom = w.bodies().position[walls[0]].y() < w.bodies().position[walls[1]].y()
-                            ? walls[0]
-                            : walls[1];
+  const BodyId bottom =
+      w.bodies().position[walls[0]].y() < w.bodies().position[walls[1]].y() ? walls[0] : walls[1];
   const BodyId top = bottom == walls[0] ? walls[1] : walls[0];
   const Extent low = grains_of(w, bottom), high = grains_of(w, top);
   ASSERT_GT(low.grains, 0);

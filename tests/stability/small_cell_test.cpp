@@ -34,8 +34,9 @@ TEST(SmallCell, PeriodHeldAtItsFloorAndTheRunWarned) {
   SimpleShear run(p);
   const CompressionReport c = run.compress(15000);
   EXPECT_GT(run.period_floor_steps(), 0);
-  // Never below the floor: 2.2 longest grains, above the engine's 2.
-  EXPECT_GE(c.period, 2.2 * run.longest_grain() * (1.0 - 1e-9));
+  // Never below the floor, which is above the broad phase's limit of two longest grains.
+  EXPECT_GE(c.period, run.period_floor() * (1.0 - 1e-9));
+  EXPECT_GT(run.period_floor(), 2.0 * run.longest_grain());
   ASSERT_TRUE(run.shear(ShearObserver{}));
   EXPECT_FALSE(run.health().failed());
   EXPECT_TRUE(has_warning(run.health(), "period_floor"));

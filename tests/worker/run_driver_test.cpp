@@ -153,7 +153,8 @@ TEST(RunDriver, RunEndedByRunHealthIsReportedFailedNotFinished) {
   EXPECT_EQ(sink.failed_check, "solid_fraction");
   bool reported = false;
   for (const auto& issue : sink.summary["health"]["issues"])
-    reported = reported || (issue.value("fatal", false) && issue.value("check", "") == "solid_fraction");
+    reported =
+        reported || (issue.value("fatal", false) && issue.value("check", "") == "solid_fraction");
   EXPECT_TRUE(reported) << sink.summary["health"].dump();
   EXPECT_EQ(sink.summary["health"].value("status", ""), "failed");
   ASSERT_FALSE(sink.rows.empty());
