@@ -92,8 +92,8 @@ TEST(GluedLayers, SampleWithAGrainSpanningItStaysDenseAndLoaded) {
   EXPECT_GT(min_nu, 0.7);
   EXPECT_GT(min_wall, 0.5 * p.pressure);
   // The shear's own kinetic energy: the grains at about the wall velocity, with room for the
-  // fluctuations of a flow at I = 1e-2 (measured maximum 0.67 here; the blow-up gave 1.6 within
-  // 0.01 of strain and nu 0.19).
+  // fluctuations of a flow at I = 1e-2 (measured maximum 0.88 here, minimum nu 0.705, wall
+  // 0.74 P; the blow-up gave 1.6 within 0.01 of strain and nu 0.19).
   EXPECT_LT(max_ke, 1.0);
 }
 
