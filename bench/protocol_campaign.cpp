@@ -41,6 +41,7 @@
 #include <thread>
 #include <vector>
 
+#include "geometry/shape.hpp"
 #include "protocol/simple_shear.hpp"
 
 using namespace granular;
@@ -106,12 +107,8 @@ Outcome run_one(RunParams p, std::int64_t max_shear_steps, std::int64_t compress
     const CompressionReport c = run.compress(compress_steps);
     o.nu_c = c.solid_fraction;
     o.sxx_syy = c.sxx_over_syy;
-    double longest = 0.0;
     const ContactorTable& k = run.world().contactors();
-    for (ContactorId i = 0; i < k.size(); ++i)
-      if (k.kind[i] != ShapeKind::Wall)
-        longest = std::max(longest, 2.0 * (k.radius[i] + k.half_length[i]));
-    o.height_in_lengths = c.height / longest;
+    o.height_in_lengths = c.height / run.longest_grain();
     if (!c.reached) o.departures.push_back("not_reached");
     if (std::abs(c.sxx_over_syy - 1.0) > 0.1) o.departures.push_back("anisotropic");
     if (o.height_in_lengths < 2.0) o.departures.push_back("thin");
@@ -121,8 +118,7 @@ Outcome run_one(RunParams p, std::int64_t max_shear_steps, std::int64_t compress
       double area = 0.0;
       for (ContactorId i = 0; i < k.size(); ++i)
         if (k.kind[i] != ShapeKind::Wall)
-          area +=
-              3.141592653589793 * k.radius[i] * k.radius[i] + 4.0 * k.radius[i] * k.half_length[i];
+          area += rcr_area(2.0 * k.radius[i], 1.0 + k.half_length[i] / k.radius[i]);
       return area * run.wall_velocity() * run.wall_velocity() / 6.0;
     }();
     o.min_nu = 1.0;
@@ -163,10 +159,6 @@ Outcome run_one(RunParams p, std::int64_t max_shear_steps, std::int64_t compress
   }
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return o;
-}
-
-const char* case_name(ShapeCase c) {
-  return to_string(c);
 }
 
 }  // namespace
@@ -238,7 +230,7 @@ int main(int argc, char** argv) {
       std::string err = o.error;
       std::replace(err.begin(), err.end(), ',', ';');
       std::replace(err.begin(), err.end(), '\n', ' ');
-      out << i << ',' << case_name(p.shape_case) << ',' << p.size_span << ',' << p.lambda_max << ','
+      out << i << ',' << to_string(p.shape_case) << ',' << p.size_span << ',' << p.lambda_max << ','
           << p.particles << ',' << p.inertial_number << ',' << p.tolerance << ',' << p.seed << ','
           << o.nu_c << ',' << o.sxx_syy << ',' << o.height_in_lengths << ',' << o.min_nu << ','
           << o.max_ke_ratio << ',' << d << ',' << o.health << ',' << o.health_checks << ','

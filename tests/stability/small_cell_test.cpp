@@ -34,9 +34,9 @@ TEST(SmallCell, PeriodHeldAtItsFloorAndTheRunWarned) {
   SimpleShear run(p);
   const CompressionReport c = run.compress(15000);
   EXPECT_GT(run.period_floor_steps(), 0);
-  // Never below the floor, which is above the broad phase's limit of two longest grains.
+  // Never below the floor, and so never narrower than the broad phase accepts (the run would
+  // have thrown).
   EXPECT_GE(c.period, run.period_floor() * (1.0 - 1e-9));
-  EXPECT_GT(run.period_floor(), 2.0 * run.longest_grain());
   ASSERT_TRUE(run.shear(ShearObserver{}));
   EXPECT_FALSE(run.health().failed());
   EXPECT_TRUE(has_warning(run.health(), "period_floor"));

@@ -125,7 +125,7 @@ TEST(RunDriver, FreshRunCallsTheSinkInOrderAndFinishes) {
   for (std::size_t i = 1; i < sink.rows.size(); ++i)
     EXPECT_GT(sink.rows[i].step, sink.rows[i - 1].step);
   EXPECT_EQ(sink.summary.value("params_hash", ""), hash);
-  EXPECT_EQ(sink.summary["steady_state"].value("rows", 0) > 0, true);
+  EXPECT_GT(sink.summary["steady_state"].value("rows", 0), 0);
 }
 
 TEST(RunDriver, StopDuringCompressionReportsAnUncompressedRun) {
