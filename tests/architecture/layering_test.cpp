@@ -119,13 +119,30 @@ std::string read_file(const fs::path& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-// The folders of the repository's top level, build folders and hidden ones (but .ci) aside.
+// The folders the repository's .gitignore names ("/demo-data/", "demo-results/"): output of
+// the programs (the demo's data, a build), not part of the tree.
+std::set<std::string> ignored_folders(const fs::path& root) {
+  std::set<std::string> out;
+  std::ifstream in(root / ".gitignore");
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line.back() != '/') continue;
+    line.pop_back();
+    if (!line.empty() && line[0] == '/') line.erase(0, 1);
+    if (!line.empty() && line.find_first_of("*/") == std::string::npos) out.insert(line);
+  }
+  return out;
+}
+
+// The folders of the repository's top level; build folders, ignored ones and hidden ones (but
+// .ci) aside.
 std::set<std::string> top_level_folders(const fs::path& root) {
+  const std::set<std::string> ignored = ignored_folders(root);
   std::set<std::string> out;
   for (const auto& entry : fs::directory_iterator(root)) {
     if (!entry.is_directory()) continue;
     const std::string name = entry.path().filename().string();
-    if (name.rfind("build", 0) == 0 || (name[0] == '.' && name != ".ci")) continue;
+    if (name.rfind("build", 0) == 0 || (name[0] == '.' && name != ".ci") || ignored.count(name))
+      continue;
     out.insert(name);
   }
   return out;
