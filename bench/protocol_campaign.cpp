@@ -23,9 +23,13 @@
 //   kinetic         a row's kinetic energy above 10 times the shear profile's M v^2 / 6
 //   inertial        the inertial number measured from the rows' mean p off the target by > 50 %
 //   not_converged   more than 1 % of the steps at the sweep cap
-// and a departure is silent when run health says "ok" for that run. The table printed at the
-// end counts runs per departure and per run health status; docs/accuracy.md ("Run health")
-// records it.
+// and a departure is silent when run health says "ok" for that run and study validation would
+// accept its study (a run with fewer grains than protocol/sample.hpp's sample_scale asks for is
+// refused before it starts, so its departures never reach a result; it is run all the same, as
+// the protocol must stay sound on it). The table printed at the end counts runs per departure,
+// how many of them validation refuses and how many are silent, and runs per run health status;
+// docs/accuracy.md ("Run health") records it. With --fail-on-silent the program exits 1 when a
+// departure is silent or a run ends in an exception (the reduced campaign of the test suite).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -42,6 +46,7 @@
 #include <vector>
 
 #include "geometry/shape.hpp"
+#include "protocol/sample.hpp"
 #include "protocol/simple_shear.hpp"
 
 using namespace granular;
@@ -56,6 +61,7 @@ struct Config {
 struct Outcome {
   std::vector<std::string> departures;
   std::string health = "ok";
+  bool refused = false;  // study validation refuses this run's study: too few grains
   std::string health_checks;  // the checks run health raised, "check:fatal|..."
   std::string error;
   double nu_c = 0.0, min_nu = 0.0, sxx_syy = 0.0, height_in_lengths = 0.0, max_ke_ratio = 0.0;
@@ -103,6 +109,7 @@ Outcome run_one(RunParams p, std::int64_t max_shear_steps, std::int64_t compress
       p.output_every_strain = budget / 20.0;
       p.checkpoint_every_strain = budget;
     }
+    o.refused = p.particles < sample_scale(p).min_particles;
     SimpleShear run(p);
     const CompressionReport c = run.compress(compress_steps);
     o.nu_c = c.solid_fraction;
@@ -170,6 +177,7 @@ int main(int argc, char** argv) {
   double strain = 0.2;
   std::int64_t max_shear_steps = 20000, compress_steps = 20000;
   std::string csv;
+  bool fail_on_silent = false;
   app.add_option("--runs", runs, "Configurations drawn")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -186,6 +194,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(std::int64_t(1), std::int64_t(100000000)))
       ->capture_default_str();
   app.add_option("--csv", csv, "One line per run");
+  app.add_flag("--fail-on-silent", fail_on_silent,
+               "Exit 1 when a departure is silent or a run ends in an exception");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::err);  // the runs' own warnings are what is counted here
 
@@ -206,21 +216,23 @@ int main(int argc, char** argv) {
     t.join();
   std::fprintf(stderr, "\n");
 
-  std::map<std::string, int> departures, silent, health;
-  int sound = 0;
+  std::map<std::string, int> departures, refused, silent, health;
+  int sound = 0, refused_runs = 0;
   for (const Outcome& o : outcomes) {
     ++health[o.health];
+    if (o.refused) ++refused_runs;
     if (o.departures.empty()) ++sound;
     for (const std::string& d : o.departures) {
       ++departures[d];
-      if (o.health == "ok") ++silent[d];
+      if (o.refused) ++refused[d];
+      if (o.health == "ok" && !o.refused) ++silent[d];
     }
   }
   if (!csv.empty()) {
     std::ofstream out(csv);
     out << "index,case,size_span,lambda_max,particles,inertial_number,tolerance,seed,nu_c,"
            "sxx_over_syy,height_in_lengths,min_nu,max_ke_ratio,departures,health,health_checks,"
-           "seconds,error\n";
+           "refused,seconds,error\n";
     for (std::size_t i = 0; i < configs.size(); ++i) {
       const RunParams& p = configs[i].params;
       const Outcome& o = outcomes[i];
@@ -234,13 +246,15 @@ int main(int argc, char** argv) {
           << p.particles << ',' << p.inertial_number << ',' << p.tolerance << ',' << p.seed << ','
           << o.nu_c << ',' << o.sxx_syy << ',' << o.height_in_lengths << ',' << o.min_nu << ','
           << o.max_ke_ratio << ',' << d << ',' << o.health << ',' << o.health_checks << ','
-          << o.seconds << ',' << err << '\n';
+          << (o.refused ? 1 : 0) << ',' << o.seconds << ',' << err << '\n';
     }
   }
-  std::printf("%zu runs, %d without any departure\n\n", configs.size(), sound);
-  std::printf("%-14s %6s %8s\n", "departure", "runs", "silent");
+  std::printf("%zu runs, %d without any departure, %d with too few grains for validation\n\n",
+              configs.size(), sound, refused_runs);
+  std::printf("%-14s %6s %8s %8s\n", "departure", "runs", "refused", "silent");
   for (const auto& [d, n] : departures)
-    std::printf("%-14s %6d %8d\n", d.c_str(), n, silent.count(d) ? silent[d] : 0);
+    std::printf("%-14s %6d %8d %8d\n", d.c_str(), n, refused.count(d) ? refused[d] : 0,
+                silent.count(d) ? silent[d] : 0);
   std::printf("\n%-14s %6s\n", "run health", "runs");
   for (const auto& [h, n] : health)
     std::printf("%-14s %6d\n", h.c_str(), n);
@@ -248,5 +262,6 @@ int main(int argc, char** argv) {
   for (const auto& [d, n] : silent)
     silent_total += n;
   std::printf("\nsilent departures: %d\n", silent_total);
-  return 0;
+  const int exceptions = departures.count("exception") ? departures["exception"] : 0;
+  return fail_on_silent && (silent_total > 0 || exceptions > 0) ? 1 : 0;
 }

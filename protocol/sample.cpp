@@ -33,7 +33,7 @@ std::string decimal(double v) {
   throw std::invalid_argument(os.str());
 }
 
-void validate(const RunParams& p, double mean_size) {
+void validate(const RunParams& p, double mean_size, bool check_particles = true) {
   if (!(p.size_span >= 0.0 && p.size_span <= kMaxSizeSpan))
     invalid("size_span", "in [0, " + decimal(kMaxSizeSpan) + "]", p.size_span);
   if (p.shape_case == ShapeCase::Custom) {
@@ -55,7 +55,7 @@ void validate(const RunParams& p, double mean_size) {
     if (!(p.lambda_max >= p.lambda_min && p.lambda_max <= kMaxLambda))
       invalid("lambda_max", "in [lambda_min, " + decimal(kMaxLambda) + "]", p.lambda_max);
   }
-  if (p.particles < 1 || p.particles > kMaxParticles)
+  if (check_particles && (p.particles < 1 || p.particles > kMaxParticles))
     invalid("particles", "in [1, " + std::to_string(kMaxParticles) + "]", p.particles);
   if (!(mean_size > 0.0 && std::isfinite(mean_size)))
     invalid("mean_size", "positive and finite", mean_size);
@@ -78,6 +78,9 @@ class InverseCdf {
       f_lo = f_hi;
     }
   }
+
+  // F(1): the integral of 1 / area(u) over [0, 1].
+  double total() const { return cdf_.back(); }
 
   // u with F(u) = q F(1), q in [0, 1).
   double operator()(double q) const {
@@ -143,6 +146,51 @@ std::vector<GrainDraw> draw_grains(const RunParams& p, double mean_size) {
   // Sorted by size so far; a random order is what the deposition and the output expect.
   shuffle_in_place(grains, rng);
   return grains;
+}
+
+SampleScale sample_scale(const RunParams& p, double mean_size) {
+  validate(p, mean_size, /*check_particles=*/false);
+  const double dmin = mean_size * (1.0 - p.size_span);
+  const double span = 2.0 * mean_size * p.size_span;
+  // Case B at S = 0 is drawn as case A (see draw_grains); the scale is the same either way, since
+  // every grain has the same size.
+  const InverseCdf inverse(
+      [&](double u) { return rcr_area(dmin + u * span, lambda_of_u(p, u)); });
+  SampleScale out;
+  out.mean_area = 1.0 / inverse.total();
+  // lambda(u) d(u) is a quadratic between the custom table's points (one piece for cases A and
+  // B), with its maximum inside a piece in case B (d grows while lambda falls). It is searched on
+  // the table's grid and at the custom points, then refined by a ternary search over the grid
+  // intervals beside the best point, where it is unimodal: the grid alone missed the top by
+  // ~1e-10 of the length, and a drawn grain came out longer than the bound.
+  const auto length = [&](double u) { return (dmin + u * span) * lambda_of_u(p, u); };
+  double best_u = 0.0;
+  const auto consider = [&](double u) {
+    const double l = length(u);
+    if (l > out.longest) {
+      out.longest = l;
+      best_u = u;
+    }
+  };
+  for (int i = 0; i <= kTableIntervals; ++i)
+    consider(static_cast<double>(i) / kTableIntervals);
+  if (p.shape_case == ShapeCase::Custom)
+    for (const auto& point : p.custom_lambda)
+      consider(point.first);
+  for (const double side : {-1.0, 1.0}) {
+    double lo = best_u, hi = std::clamp(best_u + side / kTableIntervals, 0.0, 1.0);
+    for (int k = 0; k < 100; ++k) {
+      const double a = lo + (hi - lo) / 3.0, b = hi - (hi - lo) / 3.0;
+      if (length(a) < length(b))
+        lo = a;
+      else
+        hi = b;
+    }
+    consider(0.5 * (lo + hi));
+  }
+  const double side = kMinCellInLongestGrains * out.longest;
+  out.min_particles = static_cast<int>(std::ceil(0.8 * side * side / out.mean_area));
+  return out;
 }
 
 double number_mean_size(const std::vector<GrainDraw>& grains) {

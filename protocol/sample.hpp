@@ -99,4 +99,29 @@ std::vector<GrainDraw> draw_grains(const RunParams& p, double mean_size = 1.0);
 // The number mean <d> of the sizes (the length of the inertial number); 0 for no grains.
 double number_mean_size(const std::vector<GrainDraw>& grains);
 
+// How many of its longest grains a packed sample must be at least wide and high to represent its
+// size span: a run whose packed cell is narrower is refused at study validation. Why 2.5: the
+// compression holds the period at 2.1 longest grains (plus the contact detection margins,
+// SimpleShear::period_floor) because the broad phase needs every grain narrower than half the
+// period, and run health warns below 2 longest grains (thin_sample). At 2.5 a sample reaches its
+// packed state with the period above that floor, so a study that validation accepts is neither
+// held at the floor nor warned about, while a default 1 000-grain study stays valid up to
+// S = 0.6 in case A (lambda 1 to 5) and at every S in case B.
+inline constexpr double kMinCellInLongestGrains = 2.5;
+
+// The scale of the samples p draws, from its size distribution alone (no grains drawn):
+//   longest     the longest grain length lambda(u) d(u) over u in [0, 1] (no drawn grain is
+//               longer: the systematic sampling stops short of u = 1);
+//   mean_area   the expected area of a grain, 1 / integral of 1 / A(u) du (sizes uniform by area);
+//   min_particles  the fewest grains whose packed sample (solid fraction 0.8, as wide as high)
+//               is kMinCellInLongestGrains longest grains wide and high:
+//               ceil(0.8 (k longest)^2 / mean_area).
+// Uses the fields draw_grains uses except particles and seed, and validates them as it does.
+struct SampleScale {
+  double longest = 0.0;
+  double mean_area = 0.0;
+  int min_particles = 0;
+};
+SampleScale sample_scale(const RunParams& p, double mean_size = 1.0);
+
 }  // namespace granular

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "protocol/run_params.hpp"
+#include "protocol/sample.hpp"
 
 namespace granular {
 namespace {
@@ -61,6 +62,59 @@ void require_positive(const std::string& field, double v) {
 
 void require_int_in(const std::string& field, std::int64_t v, std::int64_t lo, std::int64_t hi) {
   if (v < lo || v > hi) refuse(field, "must be in [" + show(lo) + ", " + show(hi) + "]", show(v));
+}
+
+// A number as a reader wants it in a sentence: 3 significant digits ("8", "1.37", "0.6").
+std::string brief(double v) {
+  std::array<char, 64> buf{};
+  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v,
+                                       std::chars_format::general, 3);
+  if (ec != std::errc()) return "?";
+  return std::string(buf.data(), end);
+}
+
+// Refuses a particle count too small for the samples of some size span to hold their longest
+// grains (protocol/sample.hpp, sample_scale): names the span that needs the most grains, the
+// count it needs and the cell the given count would pack into. Called once every field it reads
+// has been validated.
+void require_representative(const granular::v1::Study& study, double lambda_min,
+                            double lambda_max, int particles) {
+  using granular::v1::Study;
+  RunParams p;
+  p.shape_case = study.case_() == Study::A   ? ShapeCase::A
+                 : study.case_() == Study::B ? ShapeCase::B
+                                             : ShapeCase::Custom;
+  p.lambda_min = lambda_min;
+  p.lambda_max = lambda_max;
+  for (const auto& point : study.custom_lambda())
+    p.custom_lambda.emplace_back(point.u(), point.lambda());
+  int worst = -1;
+  SampleScale need;
+  for (int i = 0; i < study.size_spans_size(); ++i) {
+    p.size_span = study.size_spans(i);
+    const SampleScale scale = sample_scale(p);
+    if (worst < 0 || scale.min_particles > need.min_particles) {
+      worst = i;
+      need = scale;
+    }
+  }
+  if (worst < 0 || particles >= need.min_particles) return;
+  const std::string shapes =
+      p.shape_case == ShapeCase::Custom
+          ? "case CUSTOM"
+          : std::string("case ") + to_string(p.shape_case) + ", lambda " + show(lambda_min) +
+                " to " + show(lambda_max);
+  // Rounded down, so that a count just short of the need never reads as meeting it.
+  const double cell =
+      std::floor(100.0 * std::sqrt(particles * need.mean_area / 0.8) / need.longest) / 100.0;
+  refuse("particles",
+         "must be at least " + std::to_string(need.min_particles) + " for size_spans[" +
+             std::to_string(worst) + "] = " + show(study.size_spans(worst)) + " (" + shapes +
+             "): its longest grain is " + brief(need.longest) + " mean sizes long, and " +
+             std::to_string(particles) + " grains pack into a cell about " + brief(cell) +
+             " longest grains wide and high, where " + brief(kMinCellInLongestGrains) +
+             " are needed to represent the size span",
+         std::to_string(particles));
 }
 
 }  // namespace
@@ -145,8 +199,8 @@ void validate_study(const granular::v1::Study& study) {
            std::to_string(table.size()) + (table.size() == 1 ? " point" : " points"));
   }
 
-  require_int_in("particles", study.has_particles() ? study.particles() : d.particles, 50,
-                 kMaxParticles);
+  const int particles = study.has_particles() ? study.particles() : d.particles;
+  require_int_in("particles", particles, 50, kMaxParticles);
   require_in("friction", study.has_friction() ? study.friction() : d.friction, 0.0, 10.0);
   require_in("wall_friction", study.has_wall_friction() ? study.wall_friction() : d.wall_friction,
              0.0, 10.0);
@@ -198,6 +252,8 @@ void validate_study(const granular::v1::Study& study) {
   require_positive("output.checkpoint_every_strain", output.has_checkpoint_every_strain()
                                                          ? output.checkpoint_every_strain()
                                                          : d.checkpoint_every_strain);
+
+  require_representative(study, lambda_min, lambda_max, particles);
 }
 
 }  // namespace granular

@@ -29,7 +29,10 @@ inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 //                      given, u in [0, 1] strictly ascending, lambda in [1, 10];
 //                      A or B: must be empty (lambda_min/lambda_max are still checked for
 //                      CUSTOM, and carried into the runs, though the table replaces them)
-//   particles          in [50, 200000]
+//   particles          in [50, 200000], and, checked after every other field, at least the
+//                      min_particles of sample_scale (protocol/sample.hpp) for every S: enough
+//                      grains for a packed cell kMinCellInLongestGrains longest grains wide and
+//                      high (the message names the S that needs the most and the count)
 //   friction, wall_friction  in [0, 10]
 //   inertial_number    in (0, 1]
 //   pressure           > 0

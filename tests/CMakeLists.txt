@@ -52,6 +52,17 @@ endfunction()
 granular_scene_tests(physics physics)
 granular_scene_tests(stability stability)
 
+# The protocol campaign of bench/protocol_campaign.cpp, reduced: eight drawn small runs, each
+# judged by run health and by the campaign's own reading of its rows; it fails when a departure
+# is silent (run health says ok for a study validation accepts) or a run ends in an exception.
+# The full campaign is the bench command of docs/accuracy.md ("Run health").
+if(GRANULAR_BUILD_BENCH)  # the campaign program is built with the benchmarks
+  add_test(NAME ProtocolCampaign.ReducedHasNoSilentDeparture
+           COMMAND protocol_campaign --runs 8 --jobs 2 --strain 0.05 --max-shear-steps 500
+                   --compress-steps 5000 --seed 7 --fail-on-silent)
+  set_tests_properties(ProtocolCampaign.ReducedHasNoSilentDeparture PROPERTIES LABELS stability)
+endif()
+
 # Integration tests (tests/integration/, label "integration"): the real granular-server,
 # `granular-worker serve` and granular processes on 127.0.0.1, with SQLite and HDF5 files in
 # temporary folders. The binaries' paths are compiled in, and building a test builds them. They

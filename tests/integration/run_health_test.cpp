@@ -18,7 +18,7 @@ namespace {
 using json = nlohmann::json;
 
 constexpr const char* kCollisional =
-    R"({"name": "collisional", "case": "A", "sizeSpans": [0.5], "particles": 50, "lambdaMax": 2,
+    R"({"name": "collisional", "case": "A", "sizeSpans": [0.5], "particles": 60, "lambdaMax": 2,
         "inertialNumber": 1, "seeds": [1], "targetStrain": 0.5, "solver": {"tolerance": 0.001},
         "output": {"outputEveryStrain": 0.01, "checkpointEveryStrain": 0.1}})";
 

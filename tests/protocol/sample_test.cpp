@@ -368,3 +368,59 @@ TEST(Sample, RandomHelpers) {
 
 }  // namespace
 }  // namespace granular
+
+namespace granular {
+namespace {
+
+// The scale computed from the distribution against samples actually drawn from it: the mean
+// grain area of 20 000 grains (systematic sampling puts it within a grain's rounding of the
+// expectation) and the longest drawn grain (never longer than the bound, and within 0.1 % of it,
+// since the drawn quantiles reach u = 1 - 1/20 000).
+TEST(Sample, ScaleMatchesTheGrainsDrawn) {
+  RunParams custom = params(ShapeCase::Custom, 0.5, 20000);
+  custom.custom_lambda = {{0.0, 1.0}, {0.4, 6.0}, {1.0, 2.0}};
+  const RunParams cases[] = {
+      params(ShapeCase::A, 0.6, 20000),   // longest at u = 1: 1.6 x 5
+      params(ShapeCase::B, 0.9, 20000),   // longest inside: d grows while lambda falls
+      params(ShapeCase::A, 0.0, 20000),   // equal sizes: the longest is lambda_max
+      params(ShapeCase::B, 0.95, 20000),  // the widest range of sizes
+      custom,                             // longest at the table's middle point: 0.9 x 6
+  };
+  for (const RunParams& p : cases) {
+    const SampleScale scale = sample_scale(p);
+    const std::vector<GrainDraw> grains = draw_grains(p);
+    double area = 0.0, longest = 0.0;
+    for (const GrainDraw& g : grains) {
+      area += rcr_area(g.d, g.lambda);
+      longest = std::max(longest, g.lambda * g.d);
+    }
+    const double mean_area = area / static_cast<double>(grains.size());
+    const std::string what = std::string(name(p.shape_case)) + " S " + std::to_string(p.size_span);
+    EXPECT_NEAR(mean_area, scale.mean_area, 1e-3 * scale.mean_area) << what;
+    EXPECT_LE(longest, scale.longest * (1.0 + 1e-12)) << what;
+    EXPECT_GE(longest, 0.999 * scale.longest) << what;
+    // min_particles grains of that mean area, packed at 0.8, are a square 2.5 longest wide.
+    const double side = std::sqrt(scale.min_particles * scale.mean_area / 0.8);
+    EXPECT_GE(side, kMinCellInLongestGrains * scale.longest) << what;
+    EXPECT_LT(std::sqrt((scale.min_particles - 1) * scale.mean_area / 0.8),
+              kMinCellInLongestGrains * scale.longest)
+        << what;
+  }
+  // Closed forms: case A at S = 0.6 has its longest grain 1.6 x 5 long; case B at S = 0.9
+  // peaks where d (0.1 + 1.8 u) times lambda (5 - 4 u) does, at u = 8.6 / 14.4.
+  EXPECT_NEAR(sample_scale(params(ShapeCase::A, 0.6, 100)).longest, 8.0, 1e-12);
+  const double u = 8.6 / 14.4;
+  EXPECT_NEAR(sample_scale(params(ShapeCase::B, 0.9, 100)).longest,
+              (0.1 + 1.8 * u) * (5.0 - 4.0 * u), 1e-9);
+  EXPECT_NEAR(sample_scale(custom).longest, 0.9 * 6.0, 1e-12);
+}
+
+TEST(Sample, ScaleIgnoresTheParticleCountAndValidatesTheRest) {
+  RunParams p = params(ShapeCase::A, 0.6, 0);  // no grains asked for: the scale still exists
+  EXPECT_EQ(sample_scale(p).min_particles, 334);
+  p.lambda_max = 11.0;
+  EXPECT_THROW(sample_scale(p), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace granular

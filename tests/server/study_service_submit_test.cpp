@@ -16,7 +16,7 @@ namespace {
 TEST(StudyServiceSubmit, StoresEachRunsCanonicalTextOnce) {
   testing::InProcessServer server;
   const std::string json =
-      R"({"name": "s", "case": "A", "sizeSpans": [0, 0.5], "particles": 50, "seeds": [1, 2]})";
+      R"({"name": "s", "case": "A", "sizeSpans": [0, 0.5], "lambdaMax": 2, "particles": 80, "seeds": [1, 2]})";
   const v1::SubmitStudyResponse resp = server.submit(json);
   ASSERT_EQ(resp.runs_size(), 4);
   const auto expected = expand_runs(parse_study_json(json));

@@ -7,6 +7,10 @@
 // body, pushed the top wall up at 40 times the shear velocity, and the run went on from nu
 // 0.80 to nu 0.19 in 0.04 of strain with its wall unloaded, to be reported as a result. This
 // study is the regression case: it must stay dense and keep its wall loaded throughout.
+//
+// Study validation now refuses this study (its packed cell is 1.37 longest grains wide, where
+// protocol/sample.hpp asks for 2.5), so the test builds its run from the study's fields without
+// validating them: the protocol must stay sound on such a sample all the same.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,17 +20,26 @@
 #include <vector>
 
 #include "protocol/simple_shear.hpp"
-#include "study/study_json.hpp"
-#include "study/study_runs.hpp"
 
 namespace granular {
 namespace {
 
-constexpr const char* kFaultStudy =
-    R"({"name": "fault test", "case": "A", "sizeSpans": [0.6], "particles": 100,
-        "targetStrain": 0.4, "inertialNumber": 0.01, "seeds": [2],
-        "solver": {"tolerance": 0.001},
-        "output": {"outputEveryStrain": 0.01, "checkpointEveryStrain": 0.05}})";
+// The fault study: {"case": "A", "sizeSpans": [0.6], "particles": 100, "targetStrain": 0.4,
+// "inertialNumber": 0.01, "seeds": [2], "solver": {"tolerance": 0.001}, "output":
+// {"outputEveryStrain": 0.01, "checkpointEveryStrain": 0.05}}, every other field its default.
+RunParams fault_run() {
+  RunParams p;
+  p.shape_case = ShapeCase::A;
+  p.size_span = 0.6;
+  p.particles = 100;
+  p.target_strain = 0.4;
+  p.inertial_number = 0.01;
+  p.seed = 2;
+  p.tolerance = 0.001;
+  p.output_every_strain = 0.01;
+  p.checkpoint_every_strain = 0.05;
+  return p;
+}
 
 // The vertical extent [low, high] of every contactor carried by `body`, from the bodies' state.
 struct Extent {
@@ -53,7 +66,7 @@ Extent grains_of(const World& w, BodyId body) {
 }
 
 TEST(GluedLayers, SampleWithAGrainSpanningItStaysDenseAndLoaded) {
-  const RunParams p = expand_runs(parse_study_json(kFaultStudy)).at(0);
+  const RunParams p = fault_run();
   SimpleShear run(p);
   const CompressionReport c = run.compress();
   // Its period would shrink below twice its longest grain (8 long), so it is held there: the

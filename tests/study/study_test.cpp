@@ -347,7 +347,7 @@ TEST(StudyValidation, BoundaryValuesPass) {
   s.add_size_spans(0.95);
   s.set_lambda_min(1.0);
   s.set_lambda_max(10.0);
-  s.set_particles(50);
+  s.set_particles(200000);
   s.set_friction(0.0);
   s.set_wall_friction(10.0);
   s.set_inertial_number(1.0);
@@ -361,6 +361,14 @@ TEST(StudyValidation, BoundaryValuesPass) {
   s.mutable_output()->set_output_every_strain(100.0);
   s.mutable_output()->set_checkpoint_every_strain(1e-9);
   EXPECT_NO_THROW(validate_study(s));
+  // The fewest particles, with grains that 50 of them can represent: equal disks.
+  s.clear_size_spans();
+  s.add_size_spans(0.0);
+  s.set_particles(50);
+  s.set_lambda_max(1.0);
+  EXPECT_NO_THROW(validate_study(s));
+  s.set_lambda_max(10.0);
+  s.add_size_spans(0.95);
   s.set_particles(200000);
   s.set_friction(10.0);
   s.set_wall_friction(0.0);
@@ -786,6 +794,65 @@ TEST(RunHash, EveryStudyFieldChangesIt) {
   EXPECT_EQ(canonical_run_hash(
                 expand_runs(parse_study_json(base + R"(,"name":"x","description":"y"})"))[0]),
             base_hash);
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+using granular::v1::Study;
+
+// The message of the StudyError validate_study throws for `s`, or "" when it accepts it.
+std::string refusal(const Study& s, std::string* field = nullptr) {
+  try {
+    validate_study(s);
+  } catch (const StudyError& e) {
+    if (field) *field = e.field;
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StudyValidation, TooFewGrainsForTheSizeSpanAreRefusedNamingTheCountThatWorks) {
+  // Case A at S = 0.6 with lambda up to 5: the longest grain is 1.6 x 5 = 8 mean sizes, so a
+  // cell 2.5 of them wide and high (20 x 20 at solid fraction 0.8) needs 320 / <A> grains.
+  Study s = parse_study_json(
+      R"({"case": "A", "sizeSpans": [0, 0.3, 0.6], "lambdaMax": 5, "particles": 100})");
+  std::string field;
+  const std::string message = refusal(s, &field);
+  EXPECT_EQ(field, "particles");
+  EXPECT_NE(message.find("at least 334 for size_spans[2] = 0.6 (case A, lambda 1 to 5)"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("longest grain is 8 mean sizes"), std::string::npos) << message;
+  EXPECT_NE(message.find("(got 100)"), std::string::npos) << message;
+  s.set_particles(333);
+  EXPECT_NE(refusal(s), "");
+  s.set_particles(334);
+  EXPECT_EQ(refusal(s), "");
+  // Case B puts its longest grains (lambda 5) at the small end: 100 grains are enough.
+  s.set_case_(Study::B);
+  s.set_particles(100);
+  EXPECT_EQ(refusal(s), "");
+  // Every other field is checked first: a bad friction is named before the count.
+  s.set_case_(Study::A);
+  s.set_friction(-1.0);
+  refusal(s, &field);
+  EXPECT_EQ(field, "friction");
+}
+
+TEST(StudyValidation, TheCustomTableSetsTheLongestGrain) {
+  // Elongated grains in the middle of the size range only: lambda 8 at u = 0.5 (d = 1 at
+  // S = 0.5), so the longest grain is 8 long wherever the ends are.
+  Study s = parse_study_json(R"({"case": "CUSTOM", "sizeSpans": [0.5], "particles": 60,
+      "customLambda": [{"u": 0, "lambda": 1}, {"u": 0.5, "lambda": 8}, {"u": 1, "lambda": 1}]})");
+  std::string field;
+  const std::string message = refusal(s, &field);
+  EXPECT_EQ(field, "particles");
+  EXPECT_NE(message.find("longest grain is 8 mean sizes"), std::string::npos) << message;
+  EXPECT_NE(message.find("(case CUSTOM)"), std::string::npos) << message;
 }
 
 }  // namespace
