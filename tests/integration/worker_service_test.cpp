@@ -203,7 +203,9 @@ std::pair<std::string, std::string> download(v1::WorkerService::Stub& stub,
 
 TEST_F(WorkerServiceTest, UploadFromAWorkerThatLostItsLeaseMidwayChangesNothing) {
   ServerOptions options;
-  options.lease_seconds = 1;
+  // Short, so that the test need not wait long for the expiry, but long enough that the claim
+  // and the first upload (a few gRPC calls) fit in it on a loaded machine.
+  options.lease_seconds = 5;
   ASSERT_NO_FATAL_FAILURE(start_server(options));
   const v1::SubmitStudyResponse submitted = submit(tiny_study("zombie", "[0.0]"), "zombie-1");
   ASSERT_EQ(submitted.runs_size(), 1);

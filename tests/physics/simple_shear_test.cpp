@@ -7,6 +7,12 @@
 #include <cstring>
 #include <sstream>
 
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "analysis/frame_stress.hpp"
+#include "protocol/capture_frame.hpp"
 #include "protocol/sample.hpp"
 #include "protocol/simple_shear.hpp"
 
@@ -26,46 +32,144 @@ RunParams disks_params() {
   return p;
 }
 
-// One compressed and sheared sample (about half a minute), checked by the test below. ctest runs
-// every test in a process of its own, so the checks on it are one test rather than several
+// The top wall's x, unwrapped, with the time and the reported strain of a series row.
+struct WallSample {
+  double time = 0.0, x = 0.0, strain = 0.0;
+};
+
+// One compressed and sheared sample (about half a minute), checked by the test below, with what
+// the checks measure on their own: the frame at the end of the compression (contact forces,
+// walls, grains), and the top wall's position at every row and at the end of the shear. ctest
+// runs every test in a process of its own, so the checks on it are one test rather than several
 // that would each prepare it again.
-const SimpleShear& sheared_disks() {
-  static SimpleShear* run = [] {
-    auto* r = new SimpleShear(disks_params());
-    r->compress(40000);
-    r->shear({});
-    return r;
+// Measured on the compressing sample every 20 steps (when the protocol samples its criteria).
+struct CompressionSample {
+  double top_load = 0.0, bottom_load = 0.0;  // the grains' force on each wall, per length
+  double sxx = 0.0, syy = 0.0;               // the frame's contact stress (analysis library)
+};
+
+struct ShearedDisks {
+  std::unique_ptr<SimpleShear> run;
+  std::deque<CompressionSample> last;  // the last 2 time units of the compression
+  Frame compressed;
+  std::vector<WallSample> wall;  // wall[0]: the end of the compression
+};
+
+const ShearedDisks& sheared_disks() {
+  static const ShearedDisks* disks = [] {
+    auto* d = new ShearedDisks;
+    d->run = std::make_unique<SimpleShear>(disks_params());
+    SimpleShear& r = *d->run;
+    std::vector<ContactRecord> records;
+    CompressionObserver watch;
+    watch.on_progress = [d, &r, &records](std::int64_t, double, double) {
+      r.world().contact_records(records);
+      const Frame f = capture_frame(r.world(), records);
+      CompressionSample m;
+      for (const FrameContact& k : f.contacts) {
+        if (k.b == kTopWall) m.top_load += k.force().y() / f.period_length;
+        if (k.b == kBottomWall) m.bottom_load -= k.force().y() / f.period_length;
+      }
+      const StressState st = frame_stress(f);
+      m.sxx = st.xx;
+      m.syy = st.yy;
+      d->last.push_back(m);
+      if (d->last.size() > 50) d->last.pop_front();  // 50 samples of 20 steps of 2e-3
+    };
+    r.compress(40000, watch);
+    r.world().contact_records(records);
+    d->compressed = capture_frame(r.world(), records);
+    const auto top_x = [&r] {
+      const BodyTable& b = r.world().bodies();
+      return b.position[static_cast<BodyId>(b.size() - 1)].x();
+    };
+    d->wall.push_back({r.world().time(), top_x(), 0.0});
+    // The wall's x is wrapped into the period; it moves far less than half a period per row.
+    const auto sample = [d, &r, top_x](double strain) {
+      const double L = r.world().period_length();
+      double x = top_x();
+      x += L * std::nearbyint((d->wall.back().x - x) / L);
+      d->wall.push_back({r.world().time(), x, strain});
+    };
+    ShearObserver obs;
+    obs.on_row = [sample](const SeriesRow& row) { sample(row.strain); };
+    r.shear(obs);
+    sample(r.strain());
+    return d;
   }();
-  return *run;
+  return *disks;
 }
 
+// The compression's own criteria (window mean of the protocol's p within 1 % of P, steady solid
+// fraction) are what `reached` reports. These checks measure the last 2 time units without
+// them: the forces the grains put on each wall (the top one is held by P per length; the bottom
+// one, fixed, takes what the sample transmits: there is no gravity) and the contact stress the
+// analysis library computes from frames. A single state is a poor measure: in the last one,
+// the loads were 1.05 P on the top wall and 1.20 P on the bottom one, sxx/syy 1.25.
 void compression_reaches_the_pressure() {
-  const CompressionReport& c = sheared_disks().compression();
+  const ShearedDisks& d = sheared_disks();
+  const CompressionReport& c = d.run->compression();
   EXPECT_TRUE(c.reached);
-  EXPECT_NEAR(c.p, 1.0, 0.01);  // p = P within 1 % (window mean)
+  ASSERT_EQ(d.last.size(), 50u);
+  CompressionSample mean;
+  for (const CompressionSample& m : d.last) {
+    mean.top_load += m.top_load / 50.0;
+    mean.bottom_load += m.bottom_load / 50.0;
+    mean.sxx += m.sxx / 50.0;
+    mean.syy += m.syy / 50.0;
+  }
+  std::printf("compressed (mean of the last 2 time units): wall loads top %.4f bottom %.4f, "
+              "frame sxx %.4f syy %.4f\n",
+              mean.top_load, mean.bottom_load, mean.sxx, mean.syy);
+  EXPECT_NEAR(mean.top_load, 1.0, 0.03);
+  EXPECT_NEAR(mean.bottom_load, 1.0, 0.03);
+  EXPECT_NEAR(mean.syy / mean.bottom_load, 1.0, 0.03);  // momentum balance of the box
   // The barostat on the period brings sigma_xx to P as well: close to isotropic.
-  EXPECT_NEAR(c.sxx_over_syy, 1.0, 0.1);
-  EXPECT_GT(c.solid_fraction, 0.75);
-  EXPECT_LT(c.solid_fraction, 0.87);
+  EXPECT_NEAR(mean.sxx / mean.syy, 1.0, 0.1);
+  const Frame& f = d.compressed;
+  EXPECT_GT(solid_fraction(f), 0.75);
+  EXPECT_LT(solid_fraction(f), 0.87);
 }
 
+// The wall's measured motion, not the value the protocol imposes: its displacement over the
+// shear against the reported strains and the target, and the inertial number it makes with the
+// grain sizes of the frame and the pressure the rows measured.
 void wall_velocity_follows_the_inertial_number() {
-  const SimpleShear& run = sheared_disks();
+  const ShearedDisks& d = sheared_disks();
   const RunParams p = disks_params();
-  const double mean_d = number_mean_size(draw_grains(p));
-  const double gamma_dot = p.inertial_number * std::sqrt(p.pressure / 1.0) / mean_d;
-  EXPECT_DOUBLE_EQ(run.shear_rate(), gamma_dot);
-  EXPECT_DOUBLE_EQ(run.wall_velocity(), gamma_dot * run.initial_height());
-  // The top wall body really moves at it, and the strain reached is the target.
-  const BodyTable& b = run.world().bodies();
-  const BodyId top = static_cast<BodyId>(b.size() - 1);
-  EXPECT_DOUBLE_EQ(b.velocity[top].x(), run.wall_velocity());
-  // The run takes a whole number of steps: the strain is the target to within one step.
-  EXPECT_NEAR(run.strain(), p.target_strain, gamma_dot * p.time_step);
+  const Frame& f = d.compressed;
+  const double h0 = f.height();
+  ASSERT_GE(d.wall.size(), 10u);
+  const WallSample& first = d.wall.front();
+  const WallSample& last = d.wall.back();
+  // Every row's strain is the wall's displacement since the start over the initial height (the
+  // frame's at the end of the compression, 9e-7 from the one at the start of the shear; a wall that lagged
+  // by half a step would be 1.2e-5 off).
+  for (const WallSample& w : d.wall)
+    EXPECT_NEAR(w.strain, (w.x - first.x) / h0, 1e-6) << "at time " << w.time;
+  // The wall went the whole way: the target strain, to within half a step of its travel.
+  const double velocity = (last.x - first.x) / (last.time - first.time);
+  EXPECT_NEAR(last.x - first.x, p.target_strain * h0, 0.5 * velocity * p.time_step + 1e-6);
+  // The inertial number from what was measured: gamma_dot <d> / sqrt(p / rho), <d> the number
+  // mean of the frame's sizes, p the mean of the rows past the start.
+  double mean_d = 0.0;
+  for (const double dd : f.diameter)
+    mean_d += dd;
+  mean_d /= static_cast<double>(f.grains());
+  double p_sum = 0.0;
+  int rows = 0;
+  for (const SeriesRow& r : d.run->series())
+    if (r.strain > 0.1) p_sum += r.p, ++rows;
+  const double measured = velocity / h0 * mean_d / std::sqrt(p_sum / rows);
+  std::printf("wall velocity %.9f (imposed %.9f), h0 %.9f (shear start %.9f), measured I %.5f "
+              "(target %.5f)\n",
+              velocity, d.run->wall_velocity(), h0, d.run->initial_height(), measured,
+              p.inertial_number);
+  EXPECT_NEAR(measured / p.inertial_number, 1.0, 0.05);
 }
 
 void steady_stress_balances_the_wall_forces() {
-  const SimpleShear& run = sheared_disks();
+  const SimpleShear& run = *sheared_disks().run;
   double syy = 0.0, sxy = 0.0, wall_n = 0.0, wall_s = 0.0;
   int n = 0;
   for (const SeriesRow& r : run.series()) {
@@ -97,7 +201,7 @@ void steady_stress_balances_the_wall_forces() {
 // grain locked in a pocket of a glued layer ratchets its forces up and q/p reaches 0.55
 // (simple_shear.cpp, settings_for).
 void disks_reach_published_steady_values() {
-  const SteadyState s = sheared_disks().steady_state();
+  const SteadyState s = sheared_disks().run->steady_state();
   std::printf("steady q/p %.4f +- %.4f, nu %.4f +- %.4f, Z %.3f, c0 %.3f (%d rows)\n",
               s.q_over_p.mean, s.q_over_p.std, s.solid_fraction.mean, s.solid_fraction.std,
               s.coordination.mean, s.floating_fraction.mean, s.rows);

@@ -29,6 +29,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
@@ -62,6 +63,8 @@ struct CaseResult {
   CompressionReport compression;
   std::int64_t shear_steps = 0, shear_not_converged = 0;
   double max_penetration = 0.0, max_kinetic = 0.0;
+  std::vector<SeriesRow> series;
+  bool health_failed = false;
 };
 
 bool series_finite(const SeriesRow& r) {
@@ -97,18 +100,28 @@ CaseResult run_case(const std::string& name, const std::string& settings, const 
   // converged.
   EXPECT_EQ(watch.shear_steps, stats.steps - steps_before);
   EXPECT_EQ(watch.shear_not_converged, stats.steps_not_converged - not_converged_before);
-  EXPECT_NEAR(run.strain(), p.target_strain, run.shear_rate() * p.time_step);
+  // The wall's measured travel over the height is the target strain, to within half a step.
+  EXPECT_NEAR(watch.wall_travel / watch.h0, p.target_strain,
+              0.5 * run.wall_velocity() * p.time_step / watch.h0 + 1e-6);
+  std::printf("[shear] %s: max KE %.4g, bound E0 + M v^2 / 2 = %.4g, M v^2 / 6 = %.4g\n",
+              name.c_str(), watch.shear_max_kinetic, watch.shear_kinetic_bound,
+              watch.flow_energy);
   for (const SeriesRow& r : run.series())
     EXPECT_TRUE(series_finite(r)) << "series row at strain " << r.strain << " is not finite";
   out.shear_steps = watch.shear_steps;
   out.shear_not_converged = watch.shear_not_converged;
   out.max_penetration = watch.env.max_penetration;
   out.max_kinetic = watch.env.max_kinetic;
+  out.series = run.series();
+  out.health_failed = run.health().failed();
   std::ostringstream s;
   s << settings << ", N " << p.particles << ", strain " << p.target_strain << ", compression "
     << out.compression.steps << " steps (" << (out.compression.reached ? "reached" : "not reached")
     << ", nu " << out.compression.solid_fraction << ", p " << out.compression.p << ")";
-  watch.env.print(run.world(), s.str(), watch.bounds);
+  // The envelope's kinetic energy is the whole run's maximum, the compression's: its bound is P V0.
+  stability::Bounds whole = watch.bounds;
+  whole.kinetic = std::max(watch.compression_kinetic_bound, watch.shear_kinetic_bound);
+  watch.env.print(run.world(), s.str(), whole);
   return out;
 }
 
@@ -212,6 +225,47 @@ TEST(ProtocolExtremes, IterationCapTooLowToConverge) {
   std::printf("[cap] shear steps %lld, not converged %lld\n", (long long)r.shear_steps,
               (long long)r.shear_not_converged);
 }
+
+// The reference sample over seeds and NLGS tolerances: each compression must meet its criteria
+// within its budget, and the shear must keep the sample dense and its wall loaded, besides the
+// checks of every case. One seed and the default tolerance were all the cases above had.
+struct SeedTolerance {
+  std::uint64_t seed;
+  double tolerance;
+};
+
+void PrintTo(const SeedTolerance& c, std::ostream* os) {
+  *os << "seed " << c.seed << ", tolerance " << c.tolerance;
+}
+
+class ProtocolSeeds : public ::testing::TestWithParam<SeedTolerance> {};
+
+TEST_P(ProtocolSeeds, CompressionReachedDenseAndLoaded) {
+  RunParams p = base_params();
+  p.seed = GetParam().seed;
+  p.tolerance = GetParam().tolerance;
+  std::ostringstream name;
+  name << "seed " << p.seed << ", tolerance " << p.tolerance;
+  const CaseResult r = run_case(name.str(), "case A, S 0.5, lambda 1-3, " + name.str(), p, 20000);
+  EXPECT_TRUE(r.compression.reached) << "after " << r.compression.steps << " steps";
+  EXPECT_NEAR(r.compression.solid_fraction, 0.8, 0.06);
+  ASSERT_FALSE(r.series.empty());
+  for (std::size_t i = 1; i < r.series.size(); ++i) {
+    const SeriesRow& row = r.series[i];
+    EXPECT_GT(row.solid_fraction, r.compression.solid_fraction - 0.03) << "at strain " << row.strain;
+    EXPECT_GT(row.wall_normal, 0.5 * p.pressure) << "at strain " << row.strain;
+  }
+  EXPECT_FALSE(r.health_failed);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SeedsAndTolerances, ProtocolSeeds,
+    ::testing::Values(SeedTolerance{1, 1e-2}, SeedTolerance{2, 1e-2}, SeedTolerance{3, 1e-2},
+                      SeedTolerance{1, 1e-4}, SeedTolerance{2, 1e-4}, SeedTolerance{3, 1e-4}),
+    [](const ::testing::TestParamInfo<SeedTolerance>& param_info) {
+      return "Seed" + std::to_string(param_info.param.seed) +
+             (param_info.param.tolerance < 1e-3 ? "Tolerance1em4" : "Tolerance1em2");
+    });
 
 }  // namespace
 }  // namespace granular

@@ -239,8 +239,13 @@ inline double grain_mass(const World& w) {
 // do at most P V0 (V0 the box area after deposition: the box cannot shrink below nothing);
 // during shear the moving wall's work is dissipated, and the grains of a shear flow cannot move
 // faster than the wall on average, so their energy stays below M v_w^2 / 2 (a linear profile
-// holds M v_w^2 / 6). The ceiling P V0 + M v_w^2 / 2 is thus an energy the run cannot reach
-// unless the integration creates energy; unstable schemes exceed it by orders of magnitude.
+// holds M v_w^2 / 6). The compression's ceiling is P V0; the shear has its own, E0 + M v_w^2 / 2
+// with E0 the energy left at its start: the compression's P V0 (about 200 for 150 grains) would
+// let a shear whose energy is about 0.5 blow up a hundredfold unseen. Unstable schemes exceed
+// either by orders of magnitude.
+//
+// The shear's strain is also measured: the top wall's travel in x (unwrapped across the period)
+// over the height at the start, checked against the target by the cases.
 struct ShearWatch {
   SimpleShear& run;
   Bounds bounds;
@@ -248,13 +253,20 @@ struct ShearWatch {
   ::testing::AssertionResult failure = ::testing::AssertionSuccess();
   std::int64_t shear_not_converged = 0;  // shear-phase reports with converged = false
   std::int64_t shear_steps = 0;
+  double compression_kinetic_bound = 0.0;  // P V0
+  double shear_kinetic_bound = 0.0;        // E0 + M v_w^2 / 2
+  double shear_max_kinetic = 0.0;
+  double flow_energy = 0.0;  // M v_w^2 / 6, the energy of a linear velocity profile
+  double h0 = 0.0;           // wall gap at the start of the shear
+  double wall_travel = 0.0;  // the top wall's x displacement over the shear
 
   ShearWatch(SimpleShear& r, std::string name, double penetration) : run(r), env(std::move(name)) {
     const World& w = run.world();
     const WallLevels l = wall_levels(w);
     const double v0 = w.period_length() * (l.top - l.bottom);
     bounds.penetration = penetration;
-    bounds.kinetic = r.params().pressure * v0;  // the shear term is added in shear()
+    bounds.kinetic = r.params().pressure * v0;  // replaced by the shear's own in shear()
+    compression_kinetic_bound = bounds.kinetic;
   }
 
   bool check() {
@@ -270,20 +282,44 @@ struct ShearWatch {
     return run.compress(max_steps, obs);
   }
 
+  double top_wall_x() const {
+    const BodyTable& b = run.world().bodies();
+    return b.position[static_cast<BodyId>(b.size() - 1)].x();
+  }
+
   bool shear() {
-    const double vw = run.wall_velocity();
-    bounds.kinetic += 0.5 * grain_mass(run.world()) * vw * vw;
+    const World& w = run.world();
+    double x = top_wall_x();
+    // The first call of should_stop comes before the first step: the velocity is imposed then.
+    const double e0 = w.last_report().kinetic_energy;
     ShearObserver obs;
-    obs.should_stop = [this] {
+    const auto follow = [this, &x] {
+      const double L = run.world().period_length();
+      const double now = top_wall_x();
+      wall_travel += now - x + L * std::nearbyint((x - now) / L);
+      x = now;
+      shear_max_kinetic = std::max(shear_max_kinetic, run.world().last_report().kinetic_energy);
+    };
+    obs.should_stop = [this, &follow, e0] {
+      if (shear_kinetic_bound == 0.0) {  // the shear has started: walls glued, velocity imposed
+        const WallLevels l = wall_levels(run.world());
+        h0 = l.top - l.bottom;
+        const double vw = run.wall_velocity();
+        flow_energy = grain_mass(run.world()) * vw * vw / 6.0;
+        shear_kinetic_bound = e0 + 3.0 * flow_energy;
+        bounds.kinetic = shear_kinetic_bound;
+      }
       if (run.world().stats().steps == 0 || run.strain() == 0.0) return !check();
       ++shear_steps;
       if (!run.world().last_report().converged) ++shear_not_converged;
+      follow();
       return !check();
     };
     const bool done = run.shear(obs);
     // The last step is not followed by a should_stop call.
     ++shear_steps;
     if (!run.world().last_report().converged) ++shear_not_converged;
+    follow();
     env.observe(run.world().last_report());
     if (failure) failure = state_ok(run.world(), bounds);
     return done;

@@ -166,15 +166,24 @@ void Server::start(std::chrono::milliseconds timeout) {
       std::to_string(options_.heartbeat_seconds),
       "--max-attempts",
       std::to_string(options_.max_attempts)};
-  process_ = std::make_unique<Process>("server", std::move(argv), dir_);
+  const auto deadline = Clock::now() + timeout;
+  process_ = std::make_unique<Process>("server", argv, dir_);
   int port = 0;
-  const bool up = eventually(
-      [&] {
-        if (!process_->running()) return true;
-        std::istringstream in(read_text(port_file));
-        return bool(in >> port) && port > 0;
-      },
-      timeout);
+  const auto started = [&] {
+    if (!process_->running()) return true;
+    std::istringstream in(read_text(port_file));
+    return bool(in >> port) && port > 0;
+  };
+  bool up = eventually(started, timeout);
+  // A restart asks for the old port, which the killed process's socket may still hold for a
+  // moment on a loaded machine: the server then exits at once, and is started again until the
+  // deadline.
+  while (up && port_ != 0 && !process_->running() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(200ms);
+    process_ = std::make_unique<Process>("server", argv, dir_);
+    up = eventually(started, std::chrono::duration_cast<std::chrono::milliseconds>(
+                                 deadline - Clock::now()));
+  }
   ASSERT_TRUE(up) << "no port file from the server within " << timeout.count() << " ms\n" << log();
   ASSERT_TRUE(process_->running())
       << "the server exited with status " << process_->exit_status().value_or(-1) << "\n"
