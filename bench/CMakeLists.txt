@@ -37,3 +37,8 @@ target_compile_options(paper_run_estimate PRIVATE ${GRANULAR_WARNINGS})
 add_executable(protocol_campaign protocol_campaign.cpp)
 target_link_libraries(protocol_campaign PRIVATE granular_protocol CLI11::CLI11)
 target_compile_options(protocol_campaign PRIVATE ${GRANULAR_WARNINGS})
+
+# Sweeps per step of NLGS variants on one packing (docs/performance.md, "Contact solve").
+add_executable(solver_variants solver_variants.cpp)
+target_link_libraries(solver_variants PRIVATE bench_support CLI11::CLI11)
+target_compile_options(solver_variants PRIVATE ${GRANULAR_WARNINGS})

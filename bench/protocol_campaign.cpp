@@ -61,7 +61,7 @@ struct Config {
 struct Outcome {
   std::vector<std::string> departures;
   std::string health = "ok";
-  bool refused = false;  // study validation refuses this run's study: too few grains
+  bool refused = false;       // study validation refuses this run's study: too few grains
   std::string health_checks;  // the checks run health raised, "check:fatal|..."
   std::string error;
   double nu_c = 0.0, min_nu = 0.0, sxx_syy = 0.0, height_in_lengths = 0.0, max_ke_ratio = 0.0;

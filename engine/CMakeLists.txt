@@ -7,6 +7,7 @@ add_library(granular_engine STATIC
   narrow_phase.cpp
   neighbour_list.cpp
   nlgs.cpp
+  nlgs_anderson.cpp
   nlgs_partitioned.cpp
   settings.cpp
   thread_team.cpp

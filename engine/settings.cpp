@@ -21,6 +21,10 @@ const char* to_string(ConvergenceNorm norm) {
   return norm == ConvergenceNorm::Quad ? "Quad" : "Maxm";
 }
 
+const char* to_string(ContactSolver solver) {
+  return solver == ContactSolver::Nlgs ? "nlgs" : "anderson";
+}
+
 void FrictionTable::set(int a, int b, double mu) {
   if (a < 0 || b < 0)
     throw std::invalid_argument("friction material ids must be >= 0 (got " + std::to_string(a) +
@@ -59,6 +63,10 @@ void Settings::validate() const {
   if (check_every < 1) refuse("check_every", check_every, "must be >= 1");
   if (!(relaxation > 0.0 && relaxation <= 2.0))
     refuse("relaxation", relaxation, "must be in (0, 2]");
+  if (solver != ContactSolver::Nlgs && solver != ContactSolver::Anderson)
+    refuse("solver", static_cast<int>(solver), "must be Nlgs or Anderson");
+  if (anderson_memory < 1 || anderson_memory > 50)
+    refuse("anderson_memory", anderson_memory, "must be in [1, 50]");
   if (!std::isfinite(gravity.x())) refuse("gravity.x", gravity.x(), "must be finite");
   if (!std::isfinite(gravity.y())) refuse("gravity.y", gravity.y(), "must be finite");
   if (!(alert_distance > 0.0) || !std::isfinite(alert_distance))

@@ -16,6 +16,15 @@ enum class ConvergenceNorm : unsigned char {
 
 const char* to_string(ConvergenceNorm norm);
 
+// How the contact impulses of a step are solved (both meet the same convergence check).
+enum class ContactSolver : unsigned char {
+  Nlgs,      // nonlinear Gauss-Seidel: symmetric sweeps until the check passes (nlgs.hpp)
+  Anderson,  // the same sweeps, Anderson-accelerated (nlgs_anderson.hpp); serial only
+};
+
+// "nlgs" or "anderson": the names study files use.
+const char* to_string(ContactSolver solver);
+
 // Coulomb friction coefficients per pair of materials (symmetric). Material ids are small
 // integers given to contactors; the table grows to the largest id set.
 class FrictionTable {
@@ -49,6 +58,9 @@ struct Settings {
   // 1, force that no load needs any more (a statically indeterminate part, e.g. a grain locked
   // between two parts of one rigid body) fades instead of being carried forever.
   double warm_start_scale = 1.0;
+  // The solve, and for ContactSolver::Anderson how many past iterates it mixes.
+  ContactSolver solver = ContactSolver::Nlgs;
+  int anderson_memory = 5;
 
   FrictionTable friction{0.4};
   Vec2 gravity{0.0, 0.0};

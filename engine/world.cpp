@@ -375,8 +375,10 @@ StepReport World::step() {
   // 5: contact impulses.
   build_rows();
   apply_impulses(solver_bodies_, rows_);
-  const NlgsResult nl =
-      parallel_.solver ? solve_partitioned() : solve_nlgs(solver_bodies_, rows_, settings_);
+  const NlgsResult nl = settings_.solver == ContactSolver::Anderson
+                            ? solve_nlgs_anderson(solver_bodies_, rows_, settings_)
+                        : parallel_.solver ? solve_partitioned()
+                                           : solve_nlgs(solver_bodies_, rows_, settings_);
   const Clock::time_point t_solved = Clock::now();
   for (BodyId b = 0; b < nb; ++b) {
     bodies_.velocity[b] = Vec2(solver_bodies_[b].vx, solver_bodies_[b].vy);

@@ -6,7 +6,8 @@
 //   3. contact points of this step (contact_set.hpp), warm-started from the last step by key;
 //   4. free velocities v_free = v + dt M^-1 (F + m g) on free axes, the imposed velocity on
 //      imposed ones;
-//   5. NLGS on the contact impulses (nlgs.hpp): v = v_free + M^-1 H r;
+//   5. NLGS on the contact impulses (nlgs.hpp; Anderson-accelerated, nlgs_anderson.hpp, when
+//      Settings::solver says so): v = v_free + M^-1 H r;
 //   6. positions q = q_m + theta dt v_end, x wrapped into the period.
 // Together, q_end = q + dt ((1 - theta) v_start + theta v_end): the theta-scheme. Contact
 // geometry (points, gaps, branch vectors) is that of the mid-step configuration.
@@ -25,6 +26,7 @@
 #include "engine/diagnostics.hpp"
 #include "engine/neighbour_list.hpp"
 #include "engine/nlgs.hpp"
+#include "engine/nlgs_anderson.hpp"
 #include "engine/nlgs_partitioned.hpp"
 #include "engine/settings.hpp"
 

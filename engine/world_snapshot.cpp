@@ -16,7 +16,8 @@ namespace granular {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'R', 'N', 'W', 'O', 'R', 'L', 'D'};
-constexpr std::uint32_t kVersion = 2;
+// 3: the contact solver and the Anderson memory after the settings (2 is still read, as NLGS).
+constexpr std::uint32_t kVersion = 3;
 
 // Types written as their bytes: trivially copyable ones, and Eigen's fixed 2-vector (two
 // doubles, whose copy constructor merely hides that).
@@ -135,6 +136,8 @@ void World::save(std::ostream& out) const {
   out.write(kMagic, sizeof kMagic);
   w.pod(kVersion);
   settings_fields(w, settings_);
+  w.pod(settings_.solver);
+  w.pod(settings_.anderson_memory);
   const int n = settings_.friction.materials();
   w.pod(n);
   for (int a = 0; a < n; ++a)
@@ -163,11 +166,16 @@ World World::load(std::istream& in) {
   Reader r(in);
   std::uint32_t version = 0;
   r.pod(version);
-  if (version != kVersion)
+  if (version != kVersion && version != 2)
     throw std::runtime_error("world snapshot: version " + std::to_string(version) +
-                             " is not supported (expected " + std::to_string(kVersion) + ")");
+                             " is not supported (expected 2 or " + std::to_string(kVersion) + ")");
   Settings s;
   settings_fields(r, s);
+  if (version >= 3) {
+    r.pod(s.solver);
+    r.pod(s.anderson_memory);
+    s.validate();
+  }
   int n = 0;
   r.pod(n);
   if (n < 1 || n > 4096) throw std::runtime_error("world snapshot: corrupt friction table");

@@ -154,8 +154,7 @@ SampleScale sample_scale(const RunParams& p, double mean_size) {
   const double span = 2.0 * mean_size * p.size_span;
   // Case B at S = 0 is drawn as case A (see draw_grains); the scale is the same either way, since
   // every grain has the same size.
-  const InverseCdf inverse(
-      [&](double u) { return rcr_area(dmin + u * span, lambda_of_u(p, u)); });
+  const InverseCdf inverse([&](double u) { return rcr_area(dmin + u * span, lambda_of_u(p, u)); });
   SampleScale out;
   out.mean_area = 1.0 / inverse.total();
   // lambda(u) d(u) is a quadratic between the custom table's points (one piece for cases A and

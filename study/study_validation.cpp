@@ -67,8 +67,8 @@ void require_int_in(const std::string& field, std::int64_t v, std::int64_t lo, s
 // A number as a reader wants it in a sentence: 3 significant digits ("8", "1.37", "0.6").
 std::string brief(double v) {
   std::array<char, 64> buf{};
-  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v,
-                                       std::chars_format::general, 3);
+  const auto [end, ec] =
+      std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::general, 3);
   if (ec != std::errc()) return "?";
   return std::string(buf.data(), end);
 }
@@ -77,8 +77,8 @@ std::string brief(double v) {
 // grains (protocol/sample.hpp, sample_scale): names the span that needs the most grains, the
 // count it needs and the cell the given count would pack into. Called once every field it reads
 // has been validated.
-void require_representative(const granular::v1::Study& study, double lambda_min,
-                            double lambda_max, int particles) {
+void require_representative(const granular::v1::Study& study, double lambda_min, double lambda_max,
+                            int particles) {
   using granular::v1::Study;
   RunParams p;
   p.shape_case = study.case_() == Study::A   ? ShapeCase::A
@@ -99,11 +99,10 @@ void require_representative(const granular::v1::Study& study, double lambda_min,
     }
   }
   if (worst < 0 || particles >= need.min_particles) return;
-  const std::string shapes =
-      p.shape_case == ShapeCase::Custom
-          ? "case CUSTOM"
-          : std::string("case ") + to_string(p.shape_case) + ", lambda " + show(lambda_min) +
-                " to " + show(lambda_max);
+  const std::string shapes = p.shape_case == ShapeCase::Custom
+                                 ? "case CUSTOM"
+                                 : std::string("case ") + to_string(p.shape_case) + ", lambda " +
+                                       show(lambda_min) + " to " + show(lambda_max);
   // Rounded down, so that a count just short of the need never reads as meeting it.
   const double cell =
       std::floor(100.0 * std::sqrt(particles * need.mean_area / 0.8) / need.longest) / 100.0;

@@ -76,17 +76,16 @@ TEST_F(EndToEndTest, TinyStudyRunsThroughTheCli) {
   // The service's numbers are those of the same study run without it: the runs are
   // deterministic, so the steady state of `granular-worker run` must match to the last bit,
   // whichever worker ran which run and however the leases went.
-  Process standalone("standalone",
-                     {GRANULAR_WORKER_BIN, "run", file.string(), "--out",
-                      (dir() / "standalone").string()},
-                     dir());
+  Process standalone(
+      "standalone",
+      {GRANULAR_WORKER_BIN, "run", file.string(), "--out", (dir() / "standalone").string()}, dir());
   ASSERT_EQ(standalone.wait_exit(300s).value_or(-1), 0) << read_text(standalone.stderr_path());
-  const json local = json::parse(read_text(standalone.stdout_path()));
-  ASSERT_EQ(local["runs"].size(), 2u) << local.dump();
+  const json alone = json::parse(read_text(standalone.stdout_path()));
+  ASSERT_EQ(alone["runs"].size(), 2u) << alone.dump();
   for (std::size_t i = 0; i < 2; ++i) {
     const json& served = table["results"][i];
-    const json& steady = local["runs"][i]["steady_state"];
-    EXPECT_EQ(local["runs"][i]["size_span"].get<double>(), served["sizeSpan"].get<double>());
+    const json& steady = alone["runs"][i]["steady_state"];
+    EXPECT_EQ(alone["runs"][i]["size_span"].get<double>(), served["sizeSpan"].get<double>());
     EXPECT_EQ(steady["q_over_p"]["mean"].get<double>(), served["qOverP"]["mean"].get<double>());
     EXPECT_EQ(steady["solid_fraction"]["mean"].get<double>(),
               served["solidFraction"]["mean"].get<double>());

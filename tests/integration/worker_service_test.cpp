@@ -42,10 +42,10 @@ TEST_F(WorkerServiceTest, TwentyClaimersTakeEachOfAHundredRunsOnce) {
   std::string seeds;
   for (int s = 1; s <= 100; ++s)
     seeds += (s > 1 ? ", " : "") + std::to_string(s);
-  const v1::SubmitStudyResponse submitted =
-      submit(R"({"name": "race", "case": "A", "sizeSpans": [0.5], "lambdaMax": 1, "particles": 50, "seeds": [)" +
-                 seeds + R"(], "targetStrain": 0.05, "output": {"outputEveryStrain": 0.005}})",
-             "race-1");
+  const v1::SubmitStudyResponse submitted = submit(
+      R"({"name": "race", "case": "A", "sizeSpans": [0.5], "lambdaMax": 1, "particles": 50, "seeds": [)" +
+          seeds + R"(], "targetStrain": 0.05, "output": {"outputEveryStrain": 0.005}})",
+      "race-1");
   ASSERT_EQ(submitted.runs_size(), 100);
   std::set<std::string> queued;
   for (const v1::RunRecord& r : submitted.runs())

@@ -118,9 +118,10 @@ void compression_reaches_the_pressure() {
     mean.sxx += m.sxx / 50.0;
     mean.syy += m.syy / 50.0;
   }
-  std::printf("compressed (mean of the last 2 time units): wall loads top %.4f bottom %.4f, "
-              "frame sxx %.4f syy %.4f\n",
-              mean.top_load, mean.bottom_load, mean.sxx, mean.syy);
+  std::printf(
+      "compressed (mean of the last 2 time units): wall loads top %.4f bottom %.4f, "
+      "frame sxx %.4f syy %.4f\n",
+      mean.top_load, mean.bottom_load, mean.sxx, mean.syy);
   EXPECT_NEAR(mean.top_load, 1.0, 0.03);
   EXPECT_NEAR(mean.bottom_load, 1.0, 0.03);
   EXPECT_NEAR(mean.syy / mean.bottom_load, 1.0, 0.03);  // momentum balance of the box
@@ -143,8 +144,8 @@ void wall_velocity_follows_the_inertial_number() {
   const WallSample& first = d.wall.front();
   const WallSample& last = d.wall.back();
   // Every row's strain is the wall's displacement since the start over the initial height (the
-  // frame's at the end of the compression, 9e-7 from the one at the start of the shear; a wall that lagged
-  // by half a step would be 1.2e-5 off).
+  // frame's at the end of the compression, 9e-7 from the one at the start of the shear; a wall that
+  // lagged by half a step would be 1.2e-5 off).
   for (const WallSample& w : d.wall)
     EXPECT_NEAR(w.strain, (w.x - first.x) / h0, 1e-6) << "at time " << w.time;
   // The wall went the whole way: the target strain, to within half a step of its travel.
@@ -161,10 +162,10 @@ void wall_velocity_follows_the_inertial_number() {
   for (const SeriesRow& r : d.run->series())
     if (r.strain > 0.1) p_sum += r.p, ++rows;
   const double measured = velocity / h0 * mean_d / std::sqrt(p_sum / rows);
-  std::printf("wall velocity %.9f (imposed %.9f), h0 %.9f (shear start %.9f), measured I %.5f "
-              "(target %.5f)\n",
-              velocity, d.run->wall_velocity(), h0, d.run->initial_height(), measured,
-              p.inertial_number);
+  std::printf(
+      "wall velocity %.9f (imposed %.9f), h0 %.9f (shear start %.9f), measured I %.5f "
+      "(target %.5f)\n",
+      velocity, d.run->wall_velocity(), h0, d.run->initial_height(), measured, p.inertial_number);
   EXPECT_NEAR(measured / p.inertial_number, 1.0, 0.05);
 }
 

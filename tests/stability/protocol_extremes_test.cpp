@@ -104,8 +104,7 @@ CaseResult run_case(const std::string& name, const std::string& settings, const 
   EXPECT_NEAR(watch.wall_travel / watch.h0, p.target_strain,
               0.5 * run.wall_velocity() * p.time_step / watch.h0 + 1e-6);
   std::printf("[shear] %s: max KE %.4g, bound E0 + M v^2 / 2 = %.4g, M v^2 / 6 = %.4g\n",
-              name.c_str(), watch.shear_max_kinetic, watch.shear_kinetic_bound,
-              watch.flow_energy);
+              name.c_str(), watch.shear_max_kinetic, watch.shear_kinetic_bound, watch.flow_energy);
   for (const SeriesRow& r : run.series())
     EXPECT_TRUE(series_finite(r)) << "series row at strain " << r.strain << " is not finite";
   out.shear_steps = watch.shear_steps;
@@ -252,20 +251,22 @@ TEST_P(ProtocolSeeds, CompressionReachedDenseAndLoaded) {
   ASSERT_FALSE(r.series.empty());
   for (std::size_t i = 1; i < r.series.size(); ++i) {
     const SeriesRow& row = r.series[i];
-    EXPECT_GT(row.solid_fraction, r.compression.solid_fraction - 0.03) << "at strain " << row.strain;
+    EXPECT_GT(row.solid_fraction, r.compression.solid_fraction - 0.03)
+        << "at strain " << row.strain;
     EXPECT_GT(row.wall_normal, 0.5 * p.pressure) << "at strain " << row.strain;
   }
   EXPECT_FALSE(r.health_failed);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SeedsAndTolerances, ProtocolSeeds,
-    ::testing::Values(SeedTolerance{1, 1e-2}, SeedTolerance{2, 1e-2}, SeedTolerance{3, 1e-2},
-                      SeedTolerance{1, 1e-4}, SeedTolerance{2, 1e-4}, SeedTolerance{3, 1e-4}),
-    [](const ::testing::TestParamInfo<SeedTolerance>& param_info) {
-      return "Seed" + std::to_string(param_info.param.seed) +
-             (param_info.param.tolerance < 1e-3 ? "Tolerance1em4" : "Tolerance1em2");
-    });
+INSTANTIATE_TEST_SUITE_P(SeedsAndTolerances, ProtocolSeeds,
+                         ::testing::Values(SeedTolerance{1, 1e-2}, SeedTolerance{2, 1e-2},
+                                           SeedTolerance{3, 1e-2}, SeedTolerance{1, 1e-4},
+                                           SeedTolerance{2, 1e-4}, SeedTolerance{3, 1e-4}),
+                         [](const ::testing::TestParamInfo<SeedTolerance>& param_info) {
+                           return "Seed" + std::to_string(param_info.param.seed) +
+                                  (param_info.param.tolerance < 1e-3 ? "Tolerance1em4"
+                                                                     : "Tolerance1em2");
+                         });
 
 }  // namespace
 }  // namespace granular

@@ -181,8 +181,8 @@ void Server::start(std::chrono::milliseconds timeout) {
   while (up && port_ != 0 && !process_->running() && Clock::now() < deadline) {
     std::this_thread::sleep_for(200ms);
     process_ = std::make_unique<Process>("server", argv, dir_);
-    up = eventually(started, std::chrono::duration_cast<std::chrono::milliseconds>(
-                                 deadline - Clock::now()));
+    up = eventually(started,
+                    std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
   }
   ASSERT_TRUE(up) << "no port file from the server within " << timeout.count() << " ms\n" << log();
   ASSERT_TRUE(process_->running())

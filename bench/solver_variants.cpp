@@ -1,0 +1,138 @@
+// Sweeps per step of the contact solve under variants of the NLGS, each stepped from the same
+// state of a dense sheared packing (bench/dense_packing.hpp):
+//
+//   ./build/bench/solver_variants --grains 1000 --steps 20
+//
+// Each variant starts from a copy of the prepared packing, takes one step that is not counted
+// (the first step after a change of settings), then --steps steps; the table gives the mean and
+// the median of the sweeps per step and the seconds per step, on one thread.
+//
+// Same problem, same answer: the uncounted first step starts every variant from the same state
+// with the same contacts, so its contact forces are compared with a reference solve of that
+// step (NLGS at the tolerance / 1000): "force err" is the root-mean-square of the force
+// differences over the root-mean-square force, and "max err" the largest difference over the
+// mean normal force.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <cmath>
+
+#include "bench/dense_packing.hpp"
+
+using namespace granular;
+
+namespace {
+
+struct Variant {
+  std::string name;
+  double warm = 1.0;
+  int anderson = 0;  // memory; 0: plain NLGS
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Sweeps per step of NLGS variants on one dense sheared packing"};
+  int grains = 1000, steps = 20;
+  double lambda_max = 5.0, tol = 1.666e-4;
+  app.add_option("--grains", grains, "Grains of the packing")->capture_default_str();
+  app.add_option("--lambda-max", lambda_max, "Largest elongation (1: disks)")
+      ->capture_default_str();
+  app.add_option("--steps", steps, "Steps measured per variant")->capture_default_str();
+  app.add_option("--tol", tol, "NLGS tolerance")->capture_default_str();
+  std::string only;
+  bool each = false;
+  int reference_memory = 0;
+  app.add_option("--reference-anderson", reference_memory,
+                 "Solve the reference step with Anderson acceleration of this memory (0: plain "
+                 "NLGS; a 10 000-grain reference takes hours without it)")
+      ->capture_default_str();
+  app.add_flag("--each", each, "Print every step's sweeps");
+  app.add_option("--only", only, "Run only the variants whose name contains this text");
+  CLI11_PARSE(app, argc, argv);
+
+  const BoxScene& prepared = bench::dense_sheared_packing({grains, 0.5, lambda_max});
+  const std::vector<Variant> variants = {
+      {"nlgs, warm 1", 1.0},
+      {"nlgs, warm 0.9", 0.9},
+      {"anderson 3, warm 1", 1.0, 3},
+      {"anderson 5, warm 1", 1.0, 5},
+      {"anderson 8, warm 1", 1.0, 8},
+      {"anderson 10, warm 1", 1.0, 10},
+      {"anderson 5, warm 0.9", 0.9, 5},
+  };
+  std::printf("%d grains, lambda up to %g, tolerance %g, %d steps per variant\n", grains,
+              lambda_max, tol, steps);
+  // The reference forces of the first step.
+  std::vector<ContactRecord> reference;
+  {
+    BoxScene scene = prepared;
+    Settings s = scene.world.settings();
+    s.tolerance = tol / 1000.0;
+    s.max_iterations = 1000000;
+    s.solver = reference_memory > 0 ? ContactSolver::Anderson : ContactSolver::Nlgs;
+    s.anderson_memory = std::max(1, reference_memory);
+    scene.world.set_settings(s);
+    const StepReport r = scene.world.step();
+    scene.world.contact_records(reference);
+    std::printf("reference step: %d sweeps, residual %.3g\n", r.iterations, r.residual);
+  }
+  double mean_fn = 0.0;
+  for (const ContactRecord& c : reference)
+    mean_fn += c.fn;
+  mean_fn /= static_cast<double>(std::max<std::size_t>(1, reference.size()));
+  const auto force_error = [&](const std::vector<ContactRecord>& got, double& max_err) {
+    double d2 = 0.0, f2 = 0.0;
+    max_err = 0.0;
+    if (got.size() != reference.size()) return std::nan("");
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      if (got[i].a != reference[i].a || got[i].b != reference[i].b) return std::nan("");
+      const double dn = got[i].fn - reference[i].fn, dt = got[i].ft - reference[i].ft;
+      d2 += dn * dn + dt * dt;
+      f2 += reference[i].fn * reference[i].fn + reference[i].ft * reference[i].ft;
+      max_err = std::max(max_err, std::hypot(dn, dt) / mean_fn);
+    }
+    return std::sqrt(d2 / f2);
+  };
+  std::printf("%-22s %12s %12s %10s %8s %10s %10s\n", "variant", "sweeps mean", "sweeps med",
+              "s / step", "capped", "force err", "max err");
+  for (const Variant& v : variants) {
+    if (!only.empty() && v.name.find(only) == std::string::npos) continue;
+    BoxScene scene = prepared;
+    World& w = scene.world;
+    Settings s = w.settings();
+    s.tolerance = tol;
+    s.warm_start_scale = v.warm;
+    s.solver = v.anderson > 0 ? ContactSolver::Anderson : ContactSolver::Nlgs;
+    s.anderson_memory = std::max(1, v.anderson);
+    w.set_settings(s);
+    w.step();
+    std::vector<ContactRecord> first;
+    w.contact_records(first);
+    double max_err = 0.0;
+    const double err = force_error(first, max_err);
+    std::vector<int> sweeps;
+    double seconds = 0.0;
+    int capped = 0;
+    for (int k = 0; k < steps; ++k) {
+      const StepReport r = w.step();
+      sweeps.push_back(r.iterations);
+      if (each) std::printf("  step %d: %d sweeps\n", k, r.iterations);
+      seconds += r.seconds_total;
+      capped += r.converged ? 0 : 1;
+    }
+    double mean = 0.0;
+    for (int x : sweeps)
+      mean += x;
+    mean /= steps;
+    std::nth_element(sweeps.begin(), sweeps.begin() + steps / 2, sweeps.end());
+    std::printf("%-22s %12.0f %12d %10.4f %8d %10.2e %10.2e\n", v.name.c_str(), mean,
+                sweeps[steps / 2], seconds / steps, capped, err, max_err);
+  }
+  return 0;
+}

@@ -1,0 +1,178 @@
+// The Anderson-accelerated NLGS (engine/nlgs_anderson.hpp) solves the problem NLGS solves: the
+// same convergence check, forces as close to a tight reference as NLGS's own, in fewer sweeps,
+// deterministically.
+#include "engine/nlgs_anderson.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/box_scene.hpp"
+#include "engine/world.hpp"
+
+namespace granular {
+namespace {
+
+// A dense packing of elongated grains (lambda 1 to 3) settled under gravity between a fixed
+// floor and a top wall free in y, periodic in x; its snapshot, built once.
+const std::string& settled() {
+  static const std::string bytes = [] {
+    Settings s;
+    s.time_step = 2e-3;
+    s.tolerance = 1.666e-4;
+    s.gravity = Vec2(0.0, -1.0);
+    BoxSceneOptions o;
+    o.grains = 300;
+    o.aspect = 3.0;
+    o.lambda_max = 3.0;
+    o.wall_mass_ratio = 0.05;
+    o.seed = 7;
+    BoxScene scene = build_box_scene(o, s);
+    for (int k = 0; k < 1500; ++k)
+      scene.world.step();
+    std::ostringstream out;
+    scene.world.save(out);
+    return out.str();
+  }();
+  return bytes;
+}
+
+World load(ContactSolver solver, double tolerance, int cap = 100000) {
+  std::istringstream in(settled());
+  World w = World::load(in);
+  Settings s = w.settings();
+  s.solver = solver;
+  s.tolerance = tolerance;
+  s.max_iterations = cap;
+  w.set_settings(s);
+  return w;
+}
+
+// RMS of the force differences over the RMS force, contact by contact (same contacts: the same
+// state was stepped).
+double force_error(const std::vector<ContactRecord>& got, const std::vector<ContactRecord>& ref) {
+  EXPECT_EQ(got.size(), ref.size());
+  double d2 = 0.0, f2 = 0.0;
+  for (std::size_t i = 0; i < std::min(got.size(), ref.size()); ++i) {
+    EXPECT_EQ(got[i].a, ref[i].a);
+    EXPECT_EQ(got[i].b, ref[i].b);
+    d2 += std::pow(got[i].fn - ref[i].fn, 2) + std::pow(got[i].ft - ref[i].ft, 2);
+    f2 += ref[i].fn * ref[i].fn + ref[i].ft * ref[i].ft;
+  }
+  return std::sqrt(d2 / f2);
+}
+
+TEST(NlgsAnderson, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
+  World reference = load(ContactSolver::Nlgs, 1e-9, 1000000);
+  const StepReport r = reference.step();
+  ASSERT_TRUE(r.converged);
+  std::vector<ContactRecord> ref, nlgs_forces, anderson_forces;
+  reference.contact_records(ref);
+  ASSERT_GT(ref.size(), 300u);
+
+  World nlgs = load(ContactSolver::Nlgs, 1.666e-4);
+  World anderson = load(ContactSolver::Anderson, 1.666e-4);
+  const StepReport rn = nlgs.step();
+  const StepReport ra = anderson.step();
+  ASSERT_TRUE(rn.converged);
+  ASSERT_TRUE(ra.converged);
+  EXPECT_LT(ra.residual, 1.666e-4);  // the same check, passed
+  nlgs.contact_records(nlgs_forces);
+  anderson.contact_records(anderson_forces);
+  const double en = force_error(nlgs_forces, ref), ea = force_error(anderson_forces, ref);
+  std::printf("sweeps: reference %d, nlgs %d, anderson %d; force error: nlgs %.3g, anderson %.3g\n",
+              r.iterations, rn.iterations, ra.iterations, en, ea);
+  EXPECT_LT(ea, 2.0 * en + 1e-3);
+  EXPECT_LT(ra.iterations, rn.iterations);
+  // Every force admissible: fn >= 0 and |ft| <= mu fn.
+  for (const ContactRecord& c : anderson_forces) {
+    EXPECT_GE(c.fn, 0.0);
+    EXPECT_LE(std::abs(c.ft), 0.4 * c.fn * (1.0 + 1e-12) + 1e-15);
+  }
+  // At a tight tolerance the two methods reach the same forces.
+  World tight = load(ContactSolver::Anderson, 1e-9, 1000000);
+  ASSERT_TRUE(tight.step().converged);
+  std::vector<ContactRecord> tight_forces;
+  tight.contact_records(tight_forces);
+  EXPECT_LT(force_error(tight_forces, ref), 1e-3);
+}
+
+TEST(NlgsAnderson, ManyStepsStayConvergedWithFewerSweeps) {
+  World nlgs = load(ContactSolver::Nlgs, 1.666e-4, 10000);
+  World anderson = load(ContactSolver::Anderson, 1.666e-4, 10000);
+  std::int64_t sweeps_nlgs = 0, sweeps_anderson = 0;
+  const std::int64_t capped_before = anderson.stats().steps_not_converged;  // from the settling
+  for (int k = 0; k < 30; ++k) {
+    sweeps_nlgs += nlgs.step().iterations;
+    const StepReport r = anderson.step();
+    EXPECT_TRUE(r.converged) << "step " << k;
+    sweeps_anderson += r.iterations;
+  }
+  std::printf("30 steps: nlgs %lld sweeps, anderson %lld\n", (long long)sweeps_nlgs,
+              (long long)sweeps_anderson);
+  EXPECT_LT(sweeps_anderson, sweeps_nlgs);
+  EXPECT_EQ(anderson.stats().steps_not_converged, capped_before);
+}
+
+TEST(NlgsAnderson, DeterministicAndKeptBySnapshots) {
+  World a = load(ContactSolver::Anderson, 1.666e-4);
+  World b = load(ContactSolver::Anderson, 1.666e-4);
+  for (int k = 0; k < 5; ++k) {
+    a.step();
+    b.step();
+  }
+  const BodyTable& ba = a.bodies();
+  const BodyTable& bb = b.bodies();
+  EXPECT_EQ(std::memcmp(ba.velocity.data(), bb.velocity.data(), sizeof(Vec2) * ba.size()), 0);
+  EXPECT_EQ(std::memcmp(ba.position.data(), bb.position.data(), sizeof(Vec2) * ba.size()), 0);
+  // The solver and its memory travel with the world.
+  Settings s = a.settings();
+  s.anderson_memory = 7;
+  a.set_settings(s);
+  std::ostringstream out;
+  a.save(out);
+  std::istringstream in(out.str());
+  const World c = World::load(in);
+  EXPECT_EQ(c.settings().solver, ContactSolver::Anderson);
+  EXPECT_EQ(c.settings().anderson_memory, 7);
+}
+
+TEST(NlgsAnderson, SettingsRefuseAMemoryOutOfRange) {
+  Settings s;
+  s.anderson_memory = 0;
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  s.anderson_memory = 51;
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  s.anderson_memory = 1;
+  EXPECT_NO_THROW(s.validate());
+  EXPECT_STREQ(to_string(ContactSolver::Anderson), "anderson");
+  EXPECT_STREQ(to_string(ContactSolver::Nlgs), "nlgs");
+}
+
+// One disk resting on the floor under gravity: the exact impulse is m g dt, whichever solver.
+TEST(NlgsAnderson, SingleRestingContactIsExact) {
+  for (const ContactSolver solver : {ContactSolver::Nlgs, ContactSolver::Anderson}) {
+    Settings s;
+    s.solver = solver;
+    s.gravity = Vec2(0.0, -1.0);
+    s.time_step = 1e-3;
+    World w(s);
+    w.add_wall(0.0, +1, 1.0);
+    const BodyId disk = w.add_grain(Vec2(0.0, 0.5), 0.0, 1.0, 1.0);
+    const double mass = w.bodies().mass[disk];
+    for (int k = 0; k < 10; ++k)
+      w.step();
+    std::vector<ContactRecord> c;
+    w.contact_records(c);
+    ASSERT_EQ(c.size(), 1u) << to_string(solver);
+    EXPECT_NEAR(std::abs(c[0].fn), mass, 1e-9 * mass) << to_string(solver);  // force m g
+  }
+}
+
+}  // namespace
+}  // namespace granular
