@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "engine/settings.hpp"
+
 namespace granular {
 
 // How elongation follows size (docs/protocol.md, step 1).
@@ -59,6 +61,7 @@ struct RunParams {
   double tolerance = 1.666e-4;
   int max_iterations = 10000;
   double theta = 0.5;
+  ContactSolver solver_method = ContactSolver::Nlgs;  // "nlgs" or "anderson" in study files
 
   // Output
   double output_every_strain = 0.01;     // a time-series row every this much shear strain

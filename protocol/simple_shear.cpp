@@ -29,6 +29,7 @@ Settings settings_for(const RunParams& p) {
   s.theta = p.theta;
   s.tolerance = p.tolerance;
   s.max_iterations = p.max_iterations;
+  s.solver = p.solver_method;
   // Contact forces in a rigid packing are not unique: a grain locked between two parts of one
   // rigid body (a pocket of a glued wall layer) can carry any self-balanced pair of forces.
   // With the whole previous impulse as warm start, such pairs ratchet up with every load pulse

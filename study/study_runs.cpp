@@ -21,7 +21,7 @@ namespace {
 using granular::v1::Study;
 
 // The first line of the canonical text; a new format changes it (and every hash).
-constexpr std::string_view kFormat = "granular-run/1";
+constexpr std::string_view kFormat = "granular-run/2";  // 2: solver_method added
 
 ShapeCase shape_case_of(Study::ShapeCase c) {
   switch (c) {
@@ -86,6 +86,7 @@ Study with_defaults(const Study& study) {
   if (!solver->has_tolerance()) solver->set_tolerance(d.tolerance);
   if (!solver->has_max_iterations()) solver->set_max_iterations(d.max_iterations);
   if (!solver->has_theta()) solver->set_theta(d.theta);
+  if (!solver->has_method()) solver->set_method(to_string(d.solver_method));
   auto* output = s.mutable_output();
   if (!output->has_output_every_strain()) output->set_output_every_strain(d.output_every_strain);
   if (!output->has_checkpoint_every_strain()) {
@@ -115,6 +116,8 @@ std::vector<RunParams> expand_runs(const Study& study) {
   base.tolerance = s.solver().tolerance();
   base.max_iterations = s.solver().max_iterations();
   base.theta = s.solver().theta();
+  base.solver_method =
+      s.solver().method() == "anderson" ? ContactSolver::Anderson : ContactSolver::Nlgs;
   base.output_every_strain = s.output().output_every_strain();
   base.checkpoint_every_strain = s.output().checkpoint_every_strain();
 
@@ -137,8 +140,8 @@ std::string canonical_run_text(const RunParams& run) {
   // so that the canonical text (and its format line) is updated with it.
   const auto& [shape_case, size_span, lambda_min, lambda_max, custom_lambda, particles, seed,
                friction, wall_friction, inertial_number, pressure, target_strain, time_step,
-               tolerance, max_iterations, theta, output_every_strain, checkpoint_every_strain] =
-      run;
+               tolerance, max_iterations, theta, solver_method, output_every_strain,
+               checkpoint_every_strain] = run;
 
   std::string out(kFormat);
   out += '\n';
@@ -167,6 +170,9 @@ std::string canonical_run_text(const RunParams& run) {
   line(out, "tolerance", tolerance);
   line(out, "max_iterations", max_iterations);
   line(out, "theta", theta);
+  out += "solver_method=";
+  out += to_string(solver_method);
+  out += '\n';
   line(out, "output_every_strain", output_every_strain);
   line(out, "checkpoint_every_strain", checkpoint_every_strain);
   return out;
@@ -275,6 +281,13 @@ RunParams parse_canonical_run_text(std::string_view text) {
   p.tolerance = in.real("tolerance");
   p.max_iterations = in.integer<int>("max_iterations");
   p.theta = in.real("theta");
+  const std::string_view method = in.value("solver_method");
+  if (method == "nlgs")
+    p.solver_method = ContactSolver::Nlgs;
+  else if (method == "anderson")
+    p.solver_method = ContactSolver::Anderson;
+  else
+    in.bad("solver_method \"" + std::string(method) + "\" is not nlgs or anderson");
   p.output_every_strain = in.real("output_every_strain");
   p.checkpoint_every_strain = in.real("checkpoint_every_strain");
   in.expect_end();

@@ -239,6 +239,8 @@ void validate_study(const granular::v1::Study& study) {
                  solver.has_max_iterations() ? solver.max_iterations() : d.max_iterations, 1,
                  10000000);
   require_in("solver.theta", solver.has_theta() ? solver.theta() : d.theta, 0.5, 1.0);
+  if (solver.has_method() && solver.method() != "nlgs" && solver.method() != "anderson")
+    refuse("solver.method", "must be \"nlgs\" or \"anderson\"", "\"" + solver.method() + "\"");
 
   const auto& output = study.output();
   const double every =

@@ -42,6 +42,7 @@ inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 //   solver.tolerance   in (0, 1)
 //   solver.max_iterations  in [1, 10^7]
 //   solver.theta       in [0.5, 1]
+//   solver.method      "nlgs" or "anderson"
 //   output.output_every_strain      in (0, target_strain]
 //   output.checkpoint_every_strain  > 0
 void validate_study(const granular::v1::Study& study);

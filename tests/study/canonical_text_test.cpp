@@ -38,6 +38,7 @@ void expect_same(const RunParams& a, const RunParams& b) {
                  &RunParams::checkpoint_every_strain})
     EXPECT_TRUE(same_bits(a.*m, b.*m));
   EXPECT_EQ(a.max_iterations, b.max_iterations);
+  EXPECT_EQ(a.solver_method, b.solver_method);
 }
 
 TEST(CanonicalText, RandomRunsReadBackBitForBit) {
@@ -63,6 +64,7 @@ TEST(CanonicalText, RandomRunsReadBackBitForBit) {
     p.tolerance = 1e-6 + u(rng);
     p.max_iterations = 1 + int(rng() % 100000);
     p.theta = 0.5 + 0.5 * u(rng);
+    p.solver_method = k % 2 == 0 ? ContactSolver::Nlgs : ContactSolver::Anderson;
     p.output_every_strain = u(rng);
     p.checkpoint_every_strain = u(rng);
     const std::string text = canonical_run_text(p);
@@ -107,7 +109,7 @@ TEST(CanonicalText, OtherTextsAreRefusedNamingTheFault) {
   RunParams p;
   p.custom_lambda = {{0.0, 1.0}, {1.0, 3.0}};
   const std::string t = canonical_run_text(p);
-  EXPECT_NE(refusal(replaced(t, "granular-run/1", "granular-run/2")).find("format line"),
+  EXPECT_NE(refusal(replaced(t, "granular-run/2", "granular-run/1")).find("format line"),
             std::string::npos);
   EXPECT_NE(refusal(replaced(t, "shape_case=A", "shape_case=C")).find("shape_case \"C\""),
             std::string::npos);
@@ -128,6 +130,9 @@ TEST(CanonicalText, OtherTextsAreRefusedNamingTheFault) {
     EXPECT_NE(refusal(replaced(t, from, to)).find("not in canonical form"), std::string::npos)
         << to;
   EXPECT_NE(refusal(t + "extra=1\n").find("text after the last field"), std::string::npos);
+  EXPECT_NE(refusal(replaced(t, "solver_method=nlgs", "solver_method=fast"))
+                .find("solver_method \"fast\" is not nlgs or anderson"),
+            std::string::npos);
   EXPECT_NE(refusal(t.substr(0, t.size() - 1)).find("without a newline"), std::string::npos);
   EXPECT_NE(refusal("").find("without a newline"), std::string::npos);
 }

@@ -39,13 +39,14 @@ constexpr const char* kFullCamel = R"({
   "pressure": 2,
   "targetStrain": 3,
   "seeds": [7, 8],
-  "solver": {"timeStep": 0.001, "tolerance": 0.0001, "maxIterations": 5000, "theta": 0.6},
+  "solver": {"timeStep": 0.001, "tolerance": 0.0001, "maxIterations": 5000, "theta": 0.6,
+             "method": "anderson"},
   "output": {"outputEveryStrain": 0.02, "checkpointEveryStrain": 0.2}
 })";
 
 // The same study, with the .proto names, other key order and other number spellings.
 constexpr const char* kFullSnake = R"({"output":{"checkpoint_every_strain":2e-1,
-  "output_every_strain":0.020},"solver":{"theta":0.6,"max_iterations":5000,"tolerance":1e-4,
+  "output_every_strain":0.020},"solver":{"method":"anderson","theta":0.6,"max_iterations":5000,"tolerance":1e-4,
   "time_step":1E-3},"seeds":["7","8"],"target_strain":3.0,"pressure":2,"inertial_number":2e-3,
   "wall_friction":0.3,"friction":0.5,"particles":2000,"lambda_max":4.0,"lambda_min":1.5,
   "size_spans":[0.0,5e-1,0.9],"case":"A","description":"case A, three spans, two replicates",
@@ -304,6 +305,7 @@ TEST(StudyDefaults, WithDefaultsFillsEveryUnsetField) {
   EXPECT_EQ(s.solver().tolerance(), 1.666e-4);
   EXPECT_EQ(s.solver().max_iterations(), 10000);
   EXPECT_EQ(s.solver().theta(), 0.5);
+  EXPECT_EQ(s.solver().method(), "nlgs");
   EXPECT_EQ(s.output().output_every_strain(), 0.01);
   EXPECT_EQ(s.output().checkpoint_every_strain(), 0.1);
   // Given values stay; the result expands to the same runs.
@@ -649,7 +651,7 @@ TEST(RunHash, CanonicalTextFormat) {
   r.custom_lambda = {{0.0, 1.0}, {0.25, 2.5}};
   r.size_span = 0.1;
   EXPECT_EQ(canonical_run_text(r),
-            "granular-run/1\n"
+            "granular-run/2\n"
             "shape_case=A\n"
             "size_span=0.1\n"
             "lambda_min=1\n"
@@ -666,6 +668,7 @@ TEST(RunHash, CanonicalTextFormat) {
             "tolerance=0.0001666\n"
             "max_iterations=10000\n"
             "theta=0.5\n"
+            "solver_method=nlgs\n"
             "output_every_strain=0.01\n"
             "checkpoint_every_strain=0.1\n");
   const std::string hash = canonical_run_hash(r);
@@ -853,6 +856,35 @@ TEST(StudyValidation, TheCustomTableSetsTheLongestGrain) {
   EXPECT_EQ(field, "particles");
   EXPECT_NE(message.find("longest grain is 8 mean sizes"), std::string::npos) << message;
   EXPECT_NE(message.find("(case CUSTOM)"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+TEST(StudyValidation, SolverMethodIsNlgsOrAnderson) {
+  Study s =
+      parse_study_json(R"({"case": "B", "sizeSpans": [0.3], "solver": {"method": "anderson"}})");
+  const auto runs = expand_runs(s);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].solver_method, ContactSolver::Anderson);
+  EXPECT_NE(canonical_run_text(runs[0]).find("solver_method=anderson\n"), std::string::npos);
+  EXPECT_EQ(parse_canonical_run_text(canonical_run_text(runs[0])).solver_method,
+            ContactSolver::Anderson);
+  s.mutable_solver()->set_method("fast");
+  try {
+    validate_study(s);
+    ADD_FAILURE() << "solver.method \"fast\" accepted";
+  } catch (const StudyError& e) {
+    EXPECT_EQ(e.field, "solver.method");
+    EXPECT_NE(std::string(e.what()).find("\"nlgs\" or \"anderson\""), std::string::npos)
+        << e.what();
+  }
+  // Unset: NLGS, the reference.
+  EXPECT_EQ(expand_runs(parse_study_json(R"({"case": "B", "sizeSpans": [0.3]})"))[0].solver_method,
+            ContactSolver::Nlgs);
 }
 
 }  // namespace
