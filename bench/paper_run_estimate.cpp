@@ -2,6 +2,7 @@
 // few steps of a dense sheared packing with the given solver settings and extrapolated:
 //
 //   ./build/bench/paper_run_estimate --dt 2e-3 --tol 1.666e-4 --cap 10000 --threads 2
+//   ./build/bench/paper_run_estimate --method anderson     # one thread, whatever --threads says
 //
 // The packing is the benchmarks' (bench/dense_packing.hpp: S = 0.5, elongation 1 to 5 growing
 // with size, mu 0.4, sheared at I = 1e-3), prepared once and cached. The shear rate is
@@ -40,6 +41,10 @@ int main(int argc, char** argv) {
   app.add_option("--inertial", inertial, "Inertial number")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  std::string method = "nlgs";
+  app.add_option("--method", method, "Contact solve: nlgs or anderson")
+      ->check(CLI::IsMember({"nlgs", "anderson"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   BoxScene scene = bench::dense_sheared_packing({grains});
@@ -48,6 +53,7 @@ int main(int argc, char** argv) {
   s.time_step = dt;
   s.tolerance = tol;
   s.max_iterations = cap;
+  s.solver = method == "anderson" ? ContactSolver::Anderson : ContactSolver::Nlgs;
   w.set_settings(s);
   w.set_threads(threads);
   w.step();  // the first step after a change of settings is not typical: not counted
@@ -61,10 +67,11 @@ int main(int argc, char** argv) {
   const double per_step = seconds / steps;
   const double total_steps = strain / (inertial * dt);
   std::printf(
-      "%d grains, dt %.3g, tol %.3g, cap %d, %d thread(s): %.3f s/step, %.0f sweeps/step, "
+      "%d grains, %s, dt %.3g, tol %.3g, cap %d, %d thread(s): %.3f s/step, %.0f sweeps/step, "
       "%.0f %% of the measured steps at the cap; %.3g steps to strain %.3g at I %.3g: %.1f h "
       "(%.1f days)\n",
-      grains, dt, tol, cap, threads, per_step, sweeps / steps, 100.0 * capped / steps, total_steps,
-      strain, inertial, per_step * total_steps / 3600.0, per_step * total_steps / 86400.0);
+      grains, method.c_str(), dt, tol, cap, threads, per_step, sweeps / steps,
+      100.0 * capped / steps, total_steps, strain, inertial, per_step * total_steps / 3600.0,
+      per_step * total_steps / 86400.0);
   return 0;
 }

@@ -61,7 +61,9 @@ struct RunParams {
   double tolerance = 1.666e-4;
   int max_iterations = 10000;
   double theta = 0.5;
-  ContactSolver solver_method = ContactSolver::Nlgs;  // "nlgs" or "anderson" in study files
+  // "anderson" or "nlgs" in study files. Anderson by default: the same convergence check in
+  // 10-16 times fewer sweeps on dense packings (docs/performance.md, "Contact solve").
+  ContactSolver solver_method = ContactSolver::Anderson;
 
   // Output
   double output_every_strain = 0.01;     // a time-series row every this much shear strain

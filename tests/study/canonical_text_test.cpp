@@ -130,7 +130,7 @@ TEST(CanonicalText, OtherTextsAreRefusedNamingTheFault) {
     EXPECT_NE(refusal(replaced(t, from, to)).find("not in canonical form"), std::string::npos)
         << to;
   EXPECT_NE(refusal(t + "extra=1\n").find("text after the last field"), std::string::npos);
-  EXPECT_NE(refusal(replaced(t, "solver_method=nlgs", "solver_method=fast"))
+  EXPECT_NE(refusal(replaced(t, "solver_method=anderson", "solver_method=fast"))
                 .find("solver_method \"fast\" is not nlgs or anderson"),
             std::string::npos);
   EXPECT_NE(refusal(t.substr(0, t.size() - 1)).find("without a newline"), std::string::npos);

@@ -305,7 +305,7 @@ TEST(StudyDefaults, WithDefaultsFillsEveryUnsetField) {
   EXPECT_EQ(s.solver().tolerance(), 1.666e-4);
   EXPECT_EQ(s.solver().max_iterations(), 10000);
   EXPECT_EQ(s.solver().theta(), 0.5);
-  EXPECT_EQ(s.solver().method(), "nlgs");
+  EXPECT_EQ(s.solver().method(), "anderson");
   EXPECT_EQ(s.output().output_every_strain(), 0.01);
   EXPECT_EQ(s.output().checkpoint_every_strain(), 0.1);
   // Given values stay; the result expands to the same runs.
@@ -668,7 +668,7 @@ TEST(RunHash, CanonicalTextFormat) {
             "tolerance=0.0001666\n"
             "max_iterations=10000\n"
             "theta=0.5\n"
-            "solver_method=nlgs\n"
+            "solver_method=anderson\n"
             "output_every_strain=0.01\n"
             "checkpoint_every_strain=0.1\n");
   const std::string hash = canonical_run_hash(r);
@@ -866,13 +866,13 @@ namespace {
 
 TEST(StudyValidation, SolverMethodIsNlgsOrAnderson) {
   Study s =
-      parse_study_json(R"({"case": "B", "sizeSpans": [0.3], "solver": {"method": "anderson"}})");
+      parse_study_json(R"({"case": "B", "sizeSpans": [0.3], "solver": {"method": "nlgs"}})");
   const auto runs = expand_runs(s);
   ASSERT_EQ(runs.size(), 1u);
-  EXPECT_EQ(runs[0].solver_method, ContactSolver::Anderson);
-  EXPECT_NE(canonical_run_text(runs[0]).find("solver_method=anderson\n"), std::string::npos);
+  EXPECT_EQ(runs[0].solver_method, ContactSolver::Nlgs);
+  EXPECT_NE(canonical_run_text(runs[0]).find("solver_method=nlgs\n"), std::string::npos);
   EXPECT_EQ(parse_canonical_run_text(canonical_run_text(runs[0])).solver_method,
-            ContactSolver::Anderson);
+            ContactSolver::Nlgs);
   s.mutable_solver()->set_method("fast");
   try {
     validate_study(s);
@@ -882,9 +882,9 @@ TEST(StudyValidation, SolverMethodIsNlgsOrAnderson) {
     EXPECT_NE(std::string(e.what()).find("\"nlgs\" or \"anderson\""), std::string::npos)
         << e.what();
   }
-  // Unset: NLGS, the reference.
+  // Unset: the Anderson-accelerated solve.
   EXPECT_EQ(expand_runs(parse_study_json(R"({"case": "B", "sizeSpans": [0.3]})"))[0].solver_method,
-            ContactSolver::Nlgs);
+            ContactSolver::Anderson);
 }
 
 }  // namespace
