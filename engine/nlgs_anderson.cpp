@@ -34,17 +34,22 @@ NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow
   const int m = settings.anderson_memory;
   SolverRow* row = rows.data();
   // Scratch kept per thread between steps, so a step allocates nothing once sizes settle.
-  thread_local std::vector<double> x, g, f, g_prev, f_prev, dG, dF, gram, kept, rhs;
-  x.assign(dim, 0.0);
-  g.assign(dim, 0.0);
-  f.assign(dim, 0.0);
-  g_prev.assign(dim, 0.0);
-  f_prev.assign(dim, 0.0);
-  dG.assign(dim * std::size_t(m), 0.0);
-  dF.assign(dim * std::size_t(m), 0.0);
+  // x: the iterate the sweeps start from; g, f: G(x) and G(x) - x; *_prev: the previous ones;
+  // dG, dF: m columns of differences (a ring); kept: their Gram matrix; gram: its factor.
+  thread_local std::vector<double> x, g, f, g_prev, f_prev, dG, dF, gram, kept, rhs, dots;
+  x.resize(dim);
+  g.resize(dim);
+  f.resize(dim);
+  g_prev.resize(dim);
+  f_prev.resize(dim);
+  dG.resize(dim * std::size_t(m));
+  dF.resize(dim * std::size_t(m));
   gram.assign(std::size_t(m) * m, 0.0);
   kept.assign(std::size_t(m) * m, 0.0);
   rhs.assign(std::size_t(m), 0.0);
+  dots.assign(std::size_t(m), 0.0);
+  for (std::size_t k = 0; k < n; ++k)
+    x[2 * k] = row[k].rn, x[2 * k + 1] = row[k].rt;
   int stored = 0, next = 0;  // columns of dG, dF held; where the next one goes
   double f_norm_prev = 0.0;
   bool have_prev = false;
@@ -52,66 +57,69 @@ NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow
   const double omega = settings.relaxation;
   while (true) {
     for (std::size_t k = 0; k < n; ++k)
-      x[2 * k] = row[k].rn, x[2 * k + 1] = row[k].rt;
-    for (std::size_t k = 0; k < n; ++k)
       visit(body, row[k], omega);
     for (std::size_t k = n; k-- > 0;)
       visit(body, row[k], omega);
     done += 2;
     since_check += 2;
+    // One pass: G(x) from the rows, its residual, the new difference columns at slot `next`,
+    // their products with the columns held (a new row of the Gram matrix) and the products
+    // dF^T f the least squares need. The memory traffic of the mixing is what an accelerated
+    // sweep costs beyond a plain one, so nothing is read twice.
+    const int q = have_prev ? std::min(stored + 1, m) : 0;  // columns once this one is in
+    double* cg = dG.data() + std::size_t(next) * dim;
+    double* cf = dF.data() + std::size_t(next) * dim;
+    std::fill(dots.begin(), dots.begin() + q, 0.0);
+    std::fill(rhs.begin(), rhs.begin() + q, 0.0);
     double f_norm = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      g[2 * k] = row[k].rn, g[2 * k + 1] = row[k].rt;
-      f[2 * k] = g[2 * k] - x[2 * k];
-      f[2 * k + 1] = g[2 * k + 1] - x[2 * k + 1];
-      f_norm += f[2 * k] * f[2 * k] + f[2 * k + 1] * f[2 * k + 1];
+      const double g0 = row[k].rn, g1 = row[k].rt;
+      const std::size_t i = 2 * k;
+      const double f0 = g0 - x[i], f1 = g1 - x[i + 1];
+      g[i] = g0, g[i + 1] = g1;
+      f[i] = f0, f[i + 1] = f1;
+      f_norm += f0 * f0 + f1 * f1;
+      if (q == 0) continue;
+      const double c0 = f0 - f_prev[i], c1 = f1 - f_prev[i + 1];
+      cg[i] = g0 - g_prev[i], cg[i + 1] = g1 - g_prev[i + 1];
+      cf[i] = c0, cf[i + 1] = c1;
+      for (int a = 0; a < q; ++a) {
+        const double* ca = dF.data() + std::size_t(a) * dim;
+        const double a0 = a == next ? c0 : ca[i], a1 = a == next ? c1 : ca[i + 1];
+        dots[a] += a0 * c0;
+        dots[a] += a1 * c1;
+        rhs[a] += a0 * f0;
+        rhs[a] += a1 * f1;
+      }
     }
     // The map's residual grew: the extrapolation of the last iterate did not help. The history
     // is dropped, and this iterate is kept as the sweeps left it (no extrapolation).
     const bool restart = have_prev && f_norm > f_norm_prev;
-    if (restart) stored = 0, next = 0;
-    if (have_prev && !restart) {
-      double* cg = dG.data() + std::size_t(next) * dim;
-      double* cf = dF.data() + std::size_t(next) * dim;
-      for (std::size_t i = 0; i < dim; ++i) {
-        cg[i] = g[i] - g_prev[i];
-        cf[i] = f[i] - f_prev[i];
-      }
-      stored = std::min(stored + 1, m);
-      // The Gram matrix of dF, kept from one iteration to the next: only the new column's
-      // products are computed.
-      for (int a = 0; a < stored; ++a) {
-        const double* ca = dF.data() + std::size_t(a) * dim;
-        double d = 0.0;
-        for (std::size_t i = 0; i < dim; ++i)
-          d += ca[i] * cf[i];
-        kept[a * m + next] = kept[next * m + a] = d;
-      }
+    if (restart) {
+      stored = 0, next = 0;
+    } else if (q > 0) {
+      stored = q;
+      for (int a = 0; a < q; ++a)
+        kept[a * m + next] = kept[next * m + a] = dots[a];
       next = (next + 1) % m;
     }
-    g_prev = g;
-    f_prev = f;
+    std::swap(g_prev, g);  // g_prev is now G(x), f_prev its residual
+    std::swap(f_prev, f);
     f_norm_prev = f_norm;
     have_prev = true;
+    bool mixed = false;
     if (stored > 0) {
-      const int q = stored;
-      for (int a = 0; a < q; ++a) {
-        const double* ca = dF.data() + std::size_t(a) * dim;
-        double r = 0.0;
-        for (std::size_t i = 0; i < dim; ++i)
-          r += ca[i] * f[i];
-        rhs[a] = r;
-        for (int b = 0; b < q; ++b)
+      for (int a = 0; a < stored; ++a)
+        for (int b = 0; b < stored; ++b)
           gram[a * m + b] = kept[a * m + b];
-      }
       double trace = 0.0;
-      for (int a = 0; a < q; ++a)
+      for (int a = 0; a < stored; ++a)
         trace += gram[a * m + a];
-      for (int a = 0; a < q; ++a)
+      for (int a = 0; a < stored; ++a)
         gram[a * m + a] += 1e-12 * trace + 1e-300;
       // Cholesky in place (lower), then the two triangular solves.
       bool ok = true;
-      for (int a = 0; a < q && ok; ++a) {
+      for (int a = 0; a < stored && ok; ++a) {
         for (int b = 0; b <= a; ++b) {
           double s = gram[a * m + b];
           for (int c = 0; c < b; ++c)
@@ -127,22 +135,22 @@ NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow
         }
       }
       if (ok) {
-        for (int a = 0; a < q; ++a) {
+        for (int a = 0; a < stored; ++a) {
           double s = rhs[a];
           for (int c = 0; c < a; ++c)
             s -= gram[a * m + c] * rhs[c];
           rhs[a] = s / gram[a * m + a];
         }
-        for (int a = q; a-- > 0;) {
+        for (int a = stored; a-- > 0;) {
           double s = rhs[a];
-          for (int c = a + 1; c < q; ++c)
+          for (int c = a + 1; c < stored; ++c)
             s -= gram[c * m + a] * rhs[c];
           rhs[a] = s / gram[a * m + a];
         }
-        // x_new = g - dG gamma, projected, applied as a change of impulse.
+        // x_new = G(x) - dG gamma, projected, applied as a change of impulse.
         for (std::size_t k = 0; k < n; ++k) {
-          double rn = g[2 * k], rt = g[2 * k + 1];
-          for (int a = 0; a < q; ++a) {
+          double rn = g_prev[2 * k], rt = g_prev[2 * k + 1];
+          for (int a = 0; a < stored; ++a) {
             const double* ca = dG.data() + std::size_t(a) * dim;
             rn -= ca[2 * k] * rhs[a];
             rt -= ca[2 * k + 1] * rhs[a];
@@ -157,11 +165,14 @@ NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow
             r.rn = rn;
             r.rt = rt;
           }
+          x[2 * k] = r.rn, x[2 * k + 1] = r.rt;
         }
+        mixed = true;
       } else {
         stored = 0, next = 0;
       }
     }
+    if (!mixed) std::copy(g_prev.begin(), g_prev.end(), x.begin());  // x = G(x) as it stands
     if (since_check >= settings.check_every || done >= settings.max_iterations) {
       since_check = 0;
       res = check(body, rows, settings);
