@@ -62,14 +62,15 @@ struct Setting {
   double dt = 2e-3, tol = 1.666e-4;
   int cap = 10000;
   bool reference = false;
+  ContactSolver method = ContactSolver::Anderson;
   std::string key() const {
     char b[96];
-    std::snprintf(b, sizeof b, "%.6g/%.6g/%d", dt, tol, cap);
+    std::snprintf(b, sizeof b, "%.6g/%.6g/%d/%s", dt, tol, cap, to_string(method));
     return b;
   }
   std::string label() const {
-    char b[96];
-    std::snprintf(b, sizeof b, "dt %.3g, tol %.3g, cap %d%s", dt, tol, cap,
+    char b[128];
+    std::snprintf(b, sizeof b, "%s, dt %.3g, tol %.3g, cap %d%s", to_string(method), dt, tol, cap,
                   reference ? " (reference)" : "");
     return b;
   }
@@ -102,6 +103,9 @@ RunParams params_for(const Scene& sc, const std::string& shape_case) {
   p.target_strain = sc.strain;
   p.output_every_strain = sc.output_every;
   p.checkpoint_every_strain = 1e9;  // the harness keeps no checkpoints of the shear
+  // The sample is compressed with NLGS, as the committed scenes were; each setting then shears
+  // it with its own method (retune_solver).
+  p.solver_method = ContactSolver::Nlgs;
   return p;
 }
 
@@ -131,7 +135,7 @@ Result shear_with(const Scene& sc, const std::string& shape_case, const std::str
                   const Setting& st, int threads) {
   std::istringstream in(sample);
   SimpleShear run = SimpleShear::load_checkpoint(in, params_for(sc, shape_case));
-  run.retune_solver(st.dt, st.tol, st.cap);
+  run.retune_solver(st.dt, st.tol, st.cap, st.method);
   run.set_threads(threads);
   const RunStats before = run.world().stats();
   const auto t0 = std::chrono::steady_clock::now();
@@ -163,17 +167,18 @@ Result shear_with(const Scene& sc, const std::string& shape_case, const std::str
 
 const char* kRunColumns =
     "scene,case,dt,tol,cap,reference,wall_s,steps,iterations_per_step,cap_fraction,pen_mean,"
-    "pen_max,qp_mean,qp_std,qp_se,nu_mean,nu_std,nu_se,rows";
+    "pen_max,qp_mean,qp_std,qp_se,nu_mean,nu_std,nu_se,rows,method";
 
 std::string run_line(const std::string& scene, const Result& r) {
   char b[512];
   std::snprintf(b, sizeof b,
                 "%s,%s,%.6g,%.6g,%d,%d,%.4f,%lld,%.3f,%.5f,%.6g,%.6g,%.6f,%.6f,%.6f,%.6f,%.6f,"
-                "%.6f,%d",
+                "%.6f,%d,%s",
                 scene.c_str(), r.shape_case.c_str(), r.setting.dt, r.setting.tol, r.setting.cap,
                 r.setting.reference ? 1 : 0, r.wall_s, static_cast<long long>(r.steps),
                 r.iterations_per_step, r.cap_fraction, r.pen_mean, r.pen_max, r.qp.mean, r.qp.std,
-                r.qp.standard_error, r.nu.mean, r.nu.std, r.nu.standard_error, r.qp.rows);
+                r.qp.standard_error, r.nu.mean, r.nu.std, r.nu.standard_error, r.qp.rows,
+                to_string(r.setting.method));
   return b;
 }
 
@@ -190,7 +195,8 @@ std::vector<Result> load_runs(const fs::path& file, const std::string& scene) {
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');)
       f.push_back(cell);
-    if (f.size() != 19 || f[0] != scene) continue;
+    // 19 fields: written before the method column, when every run used NLGS.
+    if ((f.size() != 19 && f.size() != 20) || f[0] != scene) continue;
     try {
       out.push_back(parse_run(f));
     } catch (const std::exception&) {
@@ -207,6 +213,8 @@ Result parse_run(const std::vector<std::string>& f) {
   r.setting.tol = std::stod(f[3]);
   r.setting.cap = std::stoi(f[4]);
   r.setting.reference = f[5] == "1";
+  r.setting.method =
+      f.size() > 19 && f[19] == "anderson" ? ContactSolver::Anderson : ContactSolver::Nlgs;
   r.wall_s = std::stod(f[6]);
   r.steps = std::stoll(f[7]);
   r.iterations_per_step = std::stod(f[8]);
@@ -253,7 +261,7 @@ int main(int argc, char** argv) {
   std::string out_dir = "accuracy-run", cases = "A,B";
   std::string dts = "1e-3,2e-3,4e-3,8e-3,1.6e-2", tols = "1e-2,1e-3,1.666e-4,1e-5",
               caps = "30,100,300", extra = "4e-3:1e-3:10000,8e-3:1e-3:10000,8e-3:1e-2:10000";
-  std::string ref = "2e-3:1e-5:10000";
+  std::string ref = "2e-3:1e-5:10000", method = "nlgs";
   int jobs = 2, threads = 1;
   bool report_only = false;
   app.add_option("--out", out_dir, "Folder for the results")->capture_default_str();
@@ -280,9 +288,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--cap", caps, "Sweep caps swept (time step and tolerance at the defaults)")
       ->capture_default_str();
-  app.add_option("--extra", extra, "More settings, dt:tol:cap, comma separated")
+  app.add_option("--method", method,
+                 "Contact solve of the settings that do not name one: anderson or nlgs")
+      ->check(CLI::IsMember({"anderson", "nlgs"}))
       ->capture_default_str();
-  app.add_option("--reference", ref, "The reference setting, dt:tol:cap")->capture_default_str();
+  app.add_option("--extra", extra, "More settings, dt:tol:cap[:method], comma separated")
+      ->capture_default_str();
+  app.add_option("--reference", ref, "The reference setting, dt:tol:cap[:method]")
+      ->capture_default_str();
   app.add_option("--jobs", jobs, "Runs side by side (one thread each)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
@@ -304,13 +317,25 @@ int main(int argc, char** argv) {
       if (t.key() == s.key()) return;
     settings.push_back(s);
   };
-  auto triple = [](const std::string& s) {
+  const ContactSolver default_method =
+      method == "nlgs" ? ContactSolver::Nlgs : ContactSolver::Anderson;
+  // dt:tol:cap, or dt:tol:cap:method (nlgs or anderson; --method when left out).
+  auto triple = [default_method](const std::string& s) {
     Setting st;
+    st.method = default_method;
     double dt = 0, tol = 0;
-    int cap = 0;
-    if (std::sscanf(s.c_str(), "%lf:%lf:%d", &dt, &tol, &cap) != 3 || !(dt > 0) || !(tol > 0) ||
-        cap < 1)
+    int cap = 0, used = 0;
+    if (std::sscanf(s.c_str(), "%lf:%lf:%d%n", &dt, &tol, &cap, &used) != 3 || !(dt > 0) ||
+        !(tol > 0) || cap < 1)
       throw std::invalid_argument("setting '" + s + "' is not dt:tol:cap with positive values");
+    const std::string rest = s.substr(static_cast<std::size_t>(used));
+    if (rest == ":nlgs")
+      st.method = ContactSolver::Nlgs;
+    else if (rest == ":anderson")
+      st.method = ContactSolver::Anderson;
+    else if (!rest.empty())
+      throw std::invalid_argument("setting '" + s + "': the method after dt:tol:cap must be " +
+                                  ":nlgs or :anderson");
     st.dt = dt;
     st.tol = tol;
     st.cap = cap;
@@ -322,11 +347,11 @@ int main(int argc, char** argv) {
     settings.push_back(r);
     const Setting d;  // the study defaults
     for (double v : parse_list(dts))
-      add({v, d.tol, d.cap});
+      add({v, d.tol, d.cap, false, default_method});
     for (double v : parse_list(tols))
-      add({d.dt, v, d.cap});
+      add({d.dt, v, d.cap, false, default_method});
     for (double v : parse_list(caps))
-      add({d.dt, d.tol, int(v)});
+      add({d.dt, d.tol, int(v), false, default_method});
     std::stringstream ss(extra);
     for (std::string cell; std::getline(ss, cell, ',');)
       if (!cell.empty()) add(triple(cell));

@@ -355,17 +355,20 @@ void SimpleShear::start_health() {
   health_.note_unglued(unglued_, h0_);
 }
 
-void SimpleShear::retune_solver(double time_step, double tolerance, int max_iterations) {
+void SimpleShear::retune_solver(double time_step, double tolerance, int max_iterations,
+                                ContactSolver method) {
   if (phase_ != ShearPhase::Shearing || shear_step_ != 0)
     throw std::logic_error("retune_solver: only between compression and the first shear step");
   Settings s = world_.settings();
   s.time_step = time_step;
   s.tolerance = tolerance;
   s.max_iterations = max_iterations;
+  s.solver = method;
   world_.set_settings(s);  // validates
   params_.time_step = time_step;
   params_.tolerance = tolerance;
   params_.max_iterations = max_iterations;
+  params_.solver_method = method;
 }
 
 bool SimpleShear::shear(const ShearObserver& obs) {

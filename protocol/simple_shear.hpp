@@ -77,7 +77,7 @@ class SimpleShear {
   // time-versus-error harness, bench/accuracy_sweep.cpp). The shear schedule follows the new
   // time step. Throws std::logic_error once the shear has begun, std::invalid_argument for a
   // bad value.
-  void retune_solver(double time_step, double tolerance, int max_iterations);
+  void retune_solver(double time_step, double tolerance, int max_iterations, ContactSolver method);
 
   const RunParams& params() const { return params_; }
   const World& world() const { return world_; }

@@ -865,8 +865,7 @@ namespace granular {
 namespace {
 
 TEST(StudyValidation, SolverMethodIsNlgsOrAnderson) {
-  Study s =
-      parse_study_json(R"({"case": "B", "sizeSpans": [0.3], "solver": {"method": "nlgs"}})");
+  Study s = parse_study_json(R"({"case": "B", "sizeSpans": [0.3], "solver": {"method": "nlgs"}})");
   const auto runs = expand_runs(s);
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_EQ(runs[0].solver_method, ContactSolver::Nlgs);
