@@ -76,7 +76,11 @@ TEST_F(FailoverTest, KilledWorkersRunResumesFromItsCheckpointOnAnother) {
   EXPECT_EQ(run.attempts(), 2);
   EXPECT_NE(server().log().find("lease of worker w1 expired"), std::string::npos);
 
-  // w2 resumed from a checkpoint taken during the shear: it never compressed the sample.
+  // w2 resumed from a checkpoint taken during the shear: it never compressed the sample. It logs
+  // "completed" once CompleteRun has returned, which may be just after the store ended the study.
+  const std::string done_line = run_id + " (A-S0.000-seed1): completed";
+  EXPECT_TRUE(
+      eventually([&] { return second.output().find(done_line) != std::string::npos; }, 15s));
   const std::string log = second.output();
   EXPECT_NE(log.find(run_id + " (A-S0.000-seed1): leased, attempt 2, resuming"), std::string::npos)
       << log;
@@ -88,7 +92,7 @@ TEST_F(FailoverTest, KilledWorkersRunResumesFromItsCheckpointOnAnother) {
   EXPECT_GT(resumed_at, 0.0);
   EXPECT_LE(resumed_at, strain_at_kill + 1e-9);
   EXPECT_EQ(log.find("compressed in"), std::string::npos) << log;
-  EXPECT_NE(log.find(run_id + " (A-S0.000-seed1): completed"), std::string::npos) << log;
+  EXPECT_NE(log.find(done_line), std::string::npos) << log;
 
   expect_clean_series(run_id, target);
   const v1::GetResultsResponse results = this->results(submitted.study().id());
@@ -149,6 +153,11 @@ TEST_F(FailoverTest, ServerKilledAndRestartedMidStudyLosesNothing) {
   EXPECT_EQ(study.counts().succeeded(), 2);
   const std::vector<v1::RunRecord> runs = list_runs(study_id);
   ASSERT_EQ(runs.size(), 2u);
+  // A worker logs "completed" once CompleteRun has returned, which may be just after the store
+  // ended the study.
+  EXPECT_TRUE(eventually(
+      [&] { return count_of(worker("w1").output() + worker("w2").output(), "): completed") >= 2; },
+      15s));
   std::string workers_log = worker("w1").output() + worker("w2").output();
   for (const v1::RunRecord& r : runs) {
     SCOPED_TRACE(r.ShortDebugString());

@@ -143,9 +143,13 @@ TEST_F(LifecycleTest, CancelStopsRunningRunsAndFreesTheirWorkers) {
     EXPECT_EQ(r.state(), v1::RUN_STATE_CANCELLED);
     EXPECT_LT(r.progress_strain(), 4.0);
     EXPECT_TRUE(r.lease_owner().empty());
-    // The worker that ran it says so.
-    const std::string logs = worker("w1").output() + worker("w2").output();
-    EXPECT_EQ(count_of(logs, r.id() + " (" + r.name() + "): cancelled"), 1) << logs;
+    // The worker that ran it says so, once it has heard of the cancel (at its next heartbeat,
+    // which may come after the store has ended the study).
+    const std::string line = r.id() + " (" + r.name() + "): cancelled";
+    EXPECT_TRUE(eventually(
+        [&] { return count_of(worker("w1").output() + worker("w2").output(), line) >= 1; }, 15s))
+        << worker("w1").output() + worker("w2").output();
+    EXPECT_EQ(count_of(worker("w1").output() + worker("w2").output(), line), 1);
   }
   EXPECT_TRUE(worker("w1").running());
   EXPECT_TRUE(worker("w2").running());
@@ -157,6 +161,10 @@ TEST_F(LifecycleTest, CancelStopsRunningRunsAndFreesTheirWorkers) {
   ASSERT_EQ(next.runs_size(), 2);
   const v1::StudyRecord after = wait_study_ended(next.study().id(), 240s);
   EXPECT_EQ(after.state(), v1::RUN_STATE_SUCCEEDED);
+  // "completed" is logged once CompleteRun has returned, maybe just after the study ended.
+  EXPECT_TRUE(eventually(
+      [&] { return count_of(worker("w1").output() + worker("w2").output(), "): completed") >= 2; },
+      15s));
   const std::string w1 = worker("w1").output(), w2 = worker("w2").output();
   EXPECT_EQ(count_of(w1 + w2, "): completed"), 2);
   for (const std::string& log : {w1, w2}) {
