@@ -11,13 +11,6 @@ namespace {
 using nlgs_detail::apply;
 using nlgs_detail::visit;
 
-NlgsResult check(const SolverBody* bodies, std::span<const SolverRow> rows,
-                 const Settings& settings) {
-  nlgs_detail::CheckSums sums;
-  nlgs_detail::accumulate_check(bodies, rows.data(), rows.data() + rows.size(), sums);
-  return nlgs_detail::finish_check(sums, settings);
-}
-
 }  // namespace
 
 void assemble_delassus(std::span<const SolverBody> bodies, SolverRow& r) {
@@ -63,7 +56,7 @@ NlgsResult solve_nlgs(std::span<SolverBody> bodies, std::span<SolverRow> rows,
           visit(body, row[k], omega);
       }
     }
-    res = check(body, rows, settings);
+    res = nlgs_detail::check_all(body, rows, settings);
     res.iterations = done;
     if (res.converged || done >= settings.max_iterations) return res;
   }

@@ -12,13 +12,6 @@ namespace {
 
 using nlgs_detail::visit;
 
-NlgsResult check(const SolverBody* bodies, std::span<const SolverRow> rows,
-                 const Settings& settings) {
-  nlgs_detail::CheckSums sums;
-  nlgs_detail::accumulate_check(bodies, rows.data(), rows.data() + rows.size(), sums);
-  return nlgs_detail::finish_check(sums, settings);
-}
-
 }  // namespace
 
 NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow> rows,
@@ -56,6 +49,14 @@ NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow
   int done = 0, since_check = 0;
   const double omega = settings.relaxation;
   while (true) {
+    if (settings.max_iterations - done == 1) {
+      // One sweep left under the cap: take it plainly, so a step never exceeds the cap.
+      for (std::size_t k = 0; k < n; ++k)
+        visit(body, row[k], omega);
+      res = nlgs_detail::check_all(body, rows, settings);
+      res.iterations = ++done;
+      return res;
+    }
     for (std::size_t k = 0; k < n; ++k)
       visit(body, row[k], omega);
     for (std::size_t k = n; k-- > 0;)
@@ -175,7 +176,7 @@ NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow
     if (!mixed) std::copy(g_prev.begin(), g_prev.end(), x.begin());  // x = G(x) as it stands
     if (since_check >= settings.check_every || done >= settings.max_iterations) {
       since_check = 0;
-      res = check(body, rows, settings);
+      res = nlgs_detail::check_all(body, rows, settings);
       res.iterations = done;
       if (res.converged || done >= settings.max_iterations) return res;
     }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "engine/nlgs.hpp"
 
@@ -120,6 +121,14 @@ inline NlgsResult finish_check(const CheckSums& s, const Settings& settings) {
   res.residual = worst * tol;
   res.converged = worst < 1.0;  // false for NaN too
   return res;
+}
+
+// The whole check over all rows in one chain (the serial solvers).
+inline NlgsResult check_all(const SolverBody* bodies, std::span<const SolverRow> rows,
+                            const Settings& settings) {
+  CheckSums sums;
+  accumulate_check(bodies, rows.data(), rows.data() + rows.size(), sums);
+  return finish_check(sums, settings);
 }
 
 }  // namespace granular::nlgs_detail

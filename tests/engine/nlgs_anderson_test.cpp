@@ -176,3 +176,25 @@ TEST(NlgsAnderson, SingleRestingContactIsExact) {
 
 }  // namespace
 }  // namespace granular
+
+namespace granular {
+namespace {
+
+// An odd cap is never exceeded, although the accelerated iteration takes sweeps in pairs.
+TEST(NlgsAnderson, AnOddSweepCapIsKept) {
+  std::istringstream in(settled());
+  World w = World::load(in);
+  Settings s = w.settings();
+  s.solver = ContactSolver::Anderson;
+  s.tolerance = 1e-12;
+  s.max_iterations = 5;
+  w.set_settings(s);
+  for (int k = 0; k < 3; ++k) {
+    const StepReport r = w.step();
+    EXPECT_FALSE(r.converged);
+    EXPECT_EQ(r.iterations, 5);
+  }
+}
+
+}  // namespace
+}  // namespace granular
