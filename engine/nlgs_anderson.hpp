@@ -17,8 +17,10 @@
 // cone (rn >= 0, |rt| <= mu rn). The body velocities follow by applying the change of impulse
 // of each contact, so they stay consistent with x. When the residual |f| grows, the history is
 // dropped and G(x_k) kept as it is: without that restart the count per step grew tenfold on a
-// few hard steps. The convergence check is the NLGS one (nlgs.hpp), every check_every sweeps;
-// the sweeps reported count both sweeps of each G.
+// few hard steps. Restarts do not rule out a cycle, so when ten checks in a row do not lower the
+// step's best residual by 10 %, 100 plain symmetric sweeps break it and the acceleration starts
+// again (nlgs_anderson.cpp records what that was measured against). The convergence check is the
+// NLGS one (nlgs.hpp), every check_every sweeps; the sweeps reported count both sweeps of each G.
 //
 // Measured (bench/solver_variants.cpp, dense sheared packings of elongated grains, tolerance
 // 1.666e-4, one thread): 1 000 grains 2 904 -> 237 sweeps per step, 4 000 grains 3 582 -> 348.

@@ -434,10 +434,10 @@ StepReport World::step() {
     ++stats_.steps_not_converged;
     if (is_power_of_ten(stats_.steps_not_converged))
       spdlog::warn(
-          "NLGS hit its cap of {} sweeps at step {} (residual {:.3g}, tolerance {:.3g}); "
-          "{} step(s) so far did not converge",
-          settings_.max_iterations, rep.step, nl.residual, settings_.tolerance,
-          stats_.steps_not_converged);
+          "the contact solve ({}) hit its cap of {} sweeps at step {} (residual {:.3g}, "
+          "tolerance {:.3g}); {} step(s) so far did not converge",
+          to_string(settings_.solver), settings_.max_iterations, rep.step, nl.residual,
+          settings_.tolerance, stats_.steps_not_converged);
   }
   if (!std::isfinite(rep.kinetic_energy) || !std::isfinite(nl.residual)) {
     std::ostringstream msg;

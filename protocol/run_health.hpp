@@ -70,6 +70,8 @@ class RunHealth {
   const std::vector<HealthIssue>& issues() const { return issues_; }
   // "ok", "warning" or "failed".
   const char* status() const;
+  // E_flow (header), against which the kinetic energy is checked.
+  double flow_energy() const { return flow_energy_; }
 
  private:
   void warn(const std::string& check, double strain, const std::string& message);

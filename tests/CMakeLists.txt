@@ -18,6 +18,7 @@ granular_unit_tests(architecture)
 target_compile_definitions(architecture_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 granular_unit_tests(geometry granular_geometry)
 granular_unit_tests(engine granular_engine)
+target_compile_definitions(engine_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Analysis tests capture frames of small live worlds (protocol/capture_frame.hpp).
 granular_unit_tests(analysis granular_analysis granular_protocol)
 granular_unit_tests(picture granular_picture granular_protocol tinyxml2::tinyxml2)

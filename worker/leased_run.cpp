@@ -111,14 +111,19 @@ class Reporter {
           take(link_.heartbeat(run_id_, progress));
           last_beat = Clock::now();
         }
+        // A cancelled run is no longer ours: its uploads would be refused as from a worker
+        // without the lease, and the run would read as lost instead of cancelled.
         for (auto& [kind, path] : uploads) {
-          link_.upload(run_id_, kind, path);
+          if (!cancelled_) link_.upload(run_id_, kind, path);
           fs::remove(path);
         }
         uploads.clear();
       } catch (const LeaseLost& e) {
-        spdlog::warn("run {}: {}", run_id_, e.what());
-        lease_lost_ = true;
+        // The store may end a cancelled run between this worker's heartbeat and its upload.
+        if (!cancelled_) {
+          spdlog::warn("run {}: {}", run_id_, e.what());
+          lease_lost_ = true;
+        }
       } catch (const Stopping&) {
         lock.lock();
         return;
@@ -132,7 +137,7 @@ class Reporter {
       if (uploads_.empty()) uploads_ = std::move(uploads);
       // A worker asked to stop still sends its rows: drain() delivers them before the
       // hand-back, and the run resumes after the last one (dropped rows would be a gap).
-      if (lease_lost_) {
+      if (lease_lost_ || cancelled_) {
         rows_.clear();
         return;
       }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -94,12 +95,23 @@ TEST(NlgsAnderson, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
     EXPECT_GE(c.fn, 0.0);
     EXPECT_LE(std::abs(c.ft), 0.4 * c.fn * (1.0 + 1e-12) + 1e-15);
   }
-  // At a tight tolerance the two methods reach the same forces.
+  // At a tight tolerance the two methods reach the same motion. The forces of rigid grains in
+  // a hyperstatic network are not unique (the velocities are): converged to 1e-9, the two
+  // agree on the velocities to about 2e-8 and on the forces to about 1e-3 (0.9e-3 and 1.4e-3
+  // measured without and with the stall fallback of nlgs_anderson.cpp).
   World tight = load(ContactSolver::Anderson, 1e-9, 1000000);
   ASSERT_TRUE(tight.step().converged);
   std::vector<ContactRecord> tight_forces;
   tight.contact_records(tight_forces);
-  EXPECT_LT(force_error(tight_forces, ref), 1e-3);
+  EXPECT_LT(force_error(tight_forces, ref), 5e-3);
+  const BodyTable& got = tight.bodies();
+  const BodyTable& want = reference.bodies();
+  double d2 = 0.0, v2 = 0.0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    d2 += (got.velocity[i] - want.velocity[i]).squaredNorm();
+    v2 += want.velocity[i].squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(d2 / v2), 1e-6);
 }
 
 TEST(NlgsAnderson, ManyStepsStayConvergedWithFewerSweeps) {
@@ -193,6 +205,36 @@ TEST(NlgsAnderson, AnOddSweepCapIsKept) {
     const StepReport r = w.step();
     EXPECT_FALSE(r.converged);
     EXPECT_EQ(r.iterations, 5);
+  }
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+// A step the accelerated iteration once cycled on (80 sweeps a period, residual 1 600 to 29 000
+// times the tolerance, to the cap of 10 000 sweeps) while plain NLGS converges: the state before
+// shear step 6 557 of a 60-grain sample (case A, S 0.5, lambda 1 to 2, I 0.02, seed 1), saved
+// as a snapshot. The acceleration must notice the stall and converge.
+TEST(NlgsAnderson, AStepItOnceCycledOnConverges) {
+  const std::string path =
+      std::string(GRANULAR_SOURCE_DIR) + "/tests/engine/data/anderson_cycle.snapshot";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << path;
+  const World saved = World::load(in);
+  ASSERT_EQ(saved.settings().max_iterations, 10000);
+  for (const ContactSolver solver : {ContactSolver::Nlgs, ContactSolver::Anderson}) {
+    World w = saved;
+    Settings s = w.settings();
+    s.solver = solver;
+    w.set_settings(s);
+    const StepReport r = w.step();
+    EXPECT_TRUE(r.converged) << to_string(solver) << ": " << r.iterations << " sweeps, residual "
+                             << r.residual;
+    EXPECT_LT(r.iterations, 10000) << to_string(solver);
+    std::printf("%s: %d sweeps, residual %.3g\n", to_string(solver), r.iterations, r.residual);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "tests/integration/support/harness.hpp"
@@ -22,6 +23,9 @@ constexpr const char* kCollisional =
         "inertialNumber": 1, "seeds": [1], "targetStrain": 0.5, "solver": {"tolerance": 0.001},
         "output": {"outputEveryStrain": 0.01, "checkpointEveryStrain": 0.1}})";
 
+// The checks that can end a run (protocol/run_health.hpp).
+const std::set<std::string> kFatalChecks = {"stress", "solid_fraction", "wall_load"};
+
 class RunHealthTest : public ServiceTest {};
 
 TEST_F(RunHealthTest, StandaloneRunReportsTheFailureAndExitsOne) {
@@ -35,8 +39,15 @@ TEST_F(RunHealthTest, StandaloneRunReportsTheFailureAndExitsOne) {
     ASSERT_EQ(printed["runs"].size(), 1u);
     const json& r = printed["runs"][0];
     EXPECT_EQ(r.value("state", ""), "FAILED");
-    EXPECT_EQ(r.value("error", "").rfind("solid_fraction: solid fraction", 0), 0u) << r.dump();
     EXPECT_EQ(r["health"].value("status", ""), "failed");
+    // The error is health's fatal issue (which check trips first depends on the trajectory:
+    // the sample dilates and its top wall flies off).
+    const json* fatal = nullptr;
+    for (const json& issue : r["health"]["issues"])
+      if (issue.value("fatal", false)) fatal = &issue;
+    ASSERT_NE(fatal, nullptr) << r.dump();
+    EXPECT_TRUE(kFatalChecks.count(fatal->value("check", ""))) << r.dump();
+    EXPECT_EQ(r.value("error", ""), fatal->value("check", "") + ": " + fatal->value("message", ""));
     if (attempt == 2) {  // the same command does not run it again: it would fail the same way
       EXPECT_NE(read_text(run.stderr_path()).find("already computed"), std::string::npos);
     }
@@ -56,7 +67,11 @@ TEST_F(RunHealthTest, ThroughTheServiceTheRunFailsAtOnceAndIsNeverReused) {
   const v1::RunRecord run = get_run(first.runs(0).id());
   EXPECT_EQ(run.state(), v1::RUN_STATE_FAILED);
   EXPECT_EQ(run.attempts(), 1) << "a deterministic failure was retried";
-  EXPECT_EQ(run.last_error().rfind("run health: solid_fraction: ", 0), 0u) << run.last_error();
+  const std::string prefix = "run health: ";
+  ASSERT_EQ(run.last_error().rfind(prefix, 0), 0u) << run.last_error();
+  const std::string check = run.last_error().substr(
+      prefix.size(), run.last_error().find(':', prefix.size()) - prefix.size());
+  EXPECT_TRUE(kFatalChecks.count(check)) << run.last_error();
   const v1::GetResultsResponse results = this->results(first.study().id());
   EXPECT_EQ(results.results_size(), 0);
   // The archive of the failed run is kept, for a look at the state it failed in.

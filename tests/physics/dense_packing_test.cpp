@@ -74,7 +74,7 @@ TEST(DensePacking, SettlesUnderWallPressureWithConvergedStepsAndSmallOverlaps) {
       settled_at = k + 1;
   }
   ASSERT_GT(settled_at, 0) << "the packing did not settle within " << kCap << " steps";
-  EXPECT_EQ(not_converged, 0) << "NLGS hit its cap during compression";
+  EXPECT_EQ(not_converged, 0) << "the contact solve hit its cap during compression";
   const double phi_settled = solid_fraction(scene);
 
   // Steady window.

@@ -220,7 +220,7 @@ TEST(ProtocolExtremes, IterationCapTooLowToConverge) {
   EXPECT_GT(r.shear_steps, 0);
   EXPECT_EQ(r.shear_not_converged, r.shear_steps);
   const std::string text = log.str();
-  EXPECT_NE(text.find("NLGS hit its cap of 5 sweeps"), std::string::npos) << text;
+  EXPECT_NE(text.find(") hit its cap of 5 sweeps"), std::string::npos) << text;
   std::printf("[cap] shear steps %lld, not converged %lld\n", (long long)r.shear_steps,
               (long long)r.shear_not_converged);
 }
