@@ -1,5 +1,4 @@
 #include "engine/nlgs_anderson.hpp"
-#include <cstdlib>
 
 #include <algorithm>
 #include <cmath>
@@ -28,9 +27,9 @@ using nlgs_detail::visit;
 // progress (the cycle's lowest value creeps down, 0.276 -> 0.275, and the stall is seen only
 // after 2 000 sweeps); a factor of 0.5 (1 000 grains: 231 sweeps per step, stalls called while
 // the acceleration is working).
-const int kStallChecks = std::getenv("STALL_N") ? std::atoi(std::getenv("STALL_N")) : 10;
-const double kStallGain = std::getenv("STALL_F") ? std::atof(std::getenv("STALL_F")) : 0.9;
-const int kPlainSweeps = std::getenv("PLAIN_LEN") ? std::atoi(std::getenv("PLAIN_LEN")) : 100;
+constexpr int kStallChecks = 10;
+constexpr double kStallGain = 0.9;
+constexpr int kPlainSweeps = 100;
 
 }  // namespace
 
