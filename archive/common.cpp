@@ -53,6 +53,14 @@ const std::vector<SeriesColumn>& series_layout() {
     f64("nlgs_residual", &SeriesRow::nlgs_residual);
     f64("max_penetration", &SeriesRow::max_penetration);
     f64("kinetic_energy", &SeriesRow::kinetic_energy);
+    for (auto [name, member] : {std::pair{"balance_yy", &SeriesRow::balance_yy},
+                                {"balance_xy", &SeriesRow::balance_xy},
+                                {"unbalanced_mean", &SeriesRow::unbalanced_mean},
+                                {"unbalanced_max", &SeriesRow::unbalanced_max},
+                                {"capped_fraction", &SeriesRow::capped_fraction}}) {
+      f64(name, member);
+      known[name].added_later = true;
+    }
     std::vector<SeriesColumn> out;
     for (const std::string& name : series_columns()) {
       const auto it = known.find(name);
@@ -109,10 +117,10 @@ std::vector<std::string> contact_datasets() {
   return paths;
 }
 
-std::vector<std::string> series_datasets() {
+std::vector<std::string> series_datasets(const h5::Ctx& ctx, hid_t file) {
   std::vector<std::string> paths;
   for (const layout::SeriesColumn& c : layout::series_layout())
-    paths.push_back(c.path);
+    if (!c.added_later || h5::exists(ctx, file, c.path)) paths.push_back(c.path);
   return paths;
 }
 
@@ -146,7 +154,7 @@ Extents consistent_extents(const h5::Ctx& ctx, hid_t file) {
     ctx.refuse("the contact tables have " + std::to_string(table) + " rows but '" +
                std::string(layout::kFrameOffset) + "' counts " + std::to_string(e.contacts) +
                " for " + std::to_string(e.frames) + " frames: the archive is damaged");
-  e.rows = shortest(ctx, file, series_datasets());
+  e.rows = shortest(ctx, file, series_datasets(ctx, file));
   const std::string diameter = std::string(layout::kGrains) + "/diameter";
   if (h5::exists(ctx, file, diameter)) {
     h5::Dataset d = h5::open_dataset(ctx, file, diameter);

@@ -15,10 +15,11 @@ namespace granular::archive::detail {
 h5::File open_archive(const h5::Ctx& ctx, unsigned flags);
 
 // The datasets with one row per frame, per contact, per series row. Per-grain datasets are
-// listed only once the first frame created them.
+// listed only once the first frame created them, series columns added later only where the
+// archive has them.
 std::vector<std::string> frame_datasets(const h5::Ctx& ctx, hid_t file);
 std::vector<std::string> contact_datasets();
-std::vector<std::string> series_datasets();
+std::vector<std::string> series_datasets(const h5::Ctx& ctx, hid_t file);
 
 // The consistent part of an archive: each group of datasets grows one by one during an append,
 // so a writer killed in the middle of one leaves some longer than others. frames is the

@@ -82,6 +82,10 @@ struct SeriesColumn {
   std::int64_t SeriesRow::*i64 = nullptr;
   int SeriesRow::*i32 = nullptr;
   double SeriesRow::*f64 = nullptr;
+  // A column added after the first version of the layout: an archive written before it lacks
+  // the dataset, reads NaN there, and gets the dataset (NaN for its earlier rows) when a writer
+  // reopens it to append.
+  bool added_later = false;
 };
 // Throws ArchiveError (naming the column) when series_columns() names a column unknown here.
 const std::vector<SeriesColumn>& series_layout();

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "archive/archive.hpp"
@@ -252,6 +253,11 @@ std::vector<SeriesRow> Reader::series() const {
         break;
       }
       case SeriesColumn::Kind::Double: {
+        if (c.added_later && !h5::exists(r.ctx, f, c.path)) {  // an archive from before it
+          for (std::size_t k = 0; k < r.rows; ++k)
+            out[k].*c.f64 = std::numeric_limits<double>::quiet_NaN();
+          break;
+        }
         const auto v = read_prefix<double>(r.ctx, f, c.path, r.rows);
         for (std::size_t k = 0; k < r.rows; ++k)
           out[k].*c.f64 = v[k];

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <limits>
 #include <optional>
 
 #include "archive/archive.hpp"
@@ -298,7 +299,7 @@ void Writer::Impl::truncate(hsize_t new_frames, hsize_t new_contacts, hsize_t ne
   resize_all(ctx, f, detail::frame_datasets(ctx, f), new_frames);
   resize_all(ctx, f, {layout::kFrameOffset}, new_frames + 1);
   resize_all(ctx, f, detail::contact_datasets(), new_contacts);
-  resize_all(ctx, f, detail::series_datasets(), new_rows);
+  resize_all(ctx, f, detail::series_datasets(ctx, f), new_rows);
   frames = new_frames;
   contacts = new_contacts;
   rows = new_rows;
@@ -363,6 +364,16 @@ Writer Writer::open_append(const std::filesystem::path& path) {
   }
   // Cut what a killed writer left half-appended back to the consistent part.
   impl->truncate(e.frames, e.contacts, e.rows);
+  // Series columns this archive predates: created, NaN for the rows it has.
+  for (const SeriesColumn& c : layout::series_layout()) {
+    if (!c.added_later || h5::exists(ctx, f, c.path)) continue;
+    h5::Dataset d = create_table(ctx, f, c.path, h5::TypeOf<double>::file(), 8);
+    const std::vector<double> nan(e.rows, std::numeric_limits<double>::quiet_NaN());
+    if (e.rows > 0) h5::append_rows(ctx, d.get(), c.path, H5T_NATIVE_DOUBLE, e.rows, nan.data());
+    const std::string group = c.path.substr(0, c.path.rfind('/'));
+    h5::hard_link(ctx, f, layout::kSeriesStep, group + "/step");
+    h5::hard_link(ctx, f, layout::kSeriesTime, group + "/time");
+  }
   impl->flush();
   spdlog::debug("archive '{}': reopened with {} frames and {} series rows", ctx.path(), e.frames,
                 e.rows);

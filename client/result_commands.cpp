@@ -24,6 +24,11 @@ std::string ms(const v1::MeanStd& m) {
   return format_mean_std(m.mean(), m.std(), kDecimals);
 }
 
+// With its sign always shown, so that a column of small differences lines up.
+std::string signed_fixed(double v, int decimals) {
+  return (v >= 0.0 ? "+" : "") + fixed(v, decimals);
+}
+
 // The NOTE column: where a reused result came from, and run health's warnings by check name
 // (`show` prints them whole).
 std::string note(const v1::RunResult& r) {
@@ -58,11 +63,19 @@ std::string render_results_table(const v1::GetResultsResponse& results) {
                {"q/p", Align::PlusMinus},
                {"Z", Align::PlusMinus},
                {"c0", Align::PlusMinus},
+               {"Δσyy/P", Align::Right},
+               {"Δσxy/P", Align::Right},
+               {"F_unb", Align::Right},
                {"NOTE"}});
+  // The solve's own checks (docs/accuracy.md, "Solver error"): the window's mean contact
+  // stress minus wall load, over P, and the grains' mean unbalanced force over the mean
+  // contact force.
   for (const v1::RunResult& r : results.results())
     table.add_row({case_name(r.shape_case()), fixed(r.size_span(), 3), std::to_string(r.seed()),
                    ms(r.solid_fraction()), ms(r.q_over_p()), ms(r.coordination()),
-                   ms(r.floating_fraction()), note(r)});
+                   ms(r.floating_fraction()), signed_fixed(r.balance_yy().mean(), 3),
+                   signed_fixed(r.balance_xy().mean(), 3), fixed(r.unbalanced_mean().mean(), 3),
+                   note(r)});
   std::string out = table.rows() > 0 ? table.render() : "no results yet\n";
   if (results.pending_size() > 0) {
     out += "\npending:\n";
@@ -77,11 +90,34 @@ std::string render_results_table(const v1::GetResultsResponse& results) {
 }
 
 std::string render_results_csv(const v1::GetResultsResponse& results) {
-  std::string out =
-      csv_line({"run_id", "name", "case", "size_span", "seed", "from_strain", "rows",
-                "solid_fraction_mean", "solid_fraction_std", "q_over_p_mean", "q_over_p_std",
-                "p_mean", "p_std", "coordination_mean", "coordination_std",
-                "floating_fraction_mean", "floating_fraction_std", "reused_from", "warnings"});
+  std::string out = csv_line({"run_id",
+                              "name",
+                              "case",
+                              "size_span",
+                              "seed",
+                              "from_strain",
+                              "rows",
+                              "solid_fraction_mean",
+                              "solid_fraction_std",
+                              "q_over_p_mean",
+                              "q_over_p_std",
+                              "p_mean",
+                              "p_std",
+                              "coordination_mean",
+                              "coordination_std",
+                              "floating_fraction_mean",
+                              "floating_fraction_std",
+                              "balance_yy_mean",
+                              "balance_yy_std",
+                              "balance_xy_mean",
+                              "balance_xy_std",
+                              "unbalanced_mean_mean",
+                              "unbalanced_mean_std",
+                              "unbalanced_max_mean",
+                              "unbalanced_max_std",
+                              "capped_fraction",
+                              "reused_from",
+                              "warnings"});
   for (const v1::RunResult& r : results.results()) {
     std::vector<std::string> f = {r.run_id(),
                                   r.name(),
@@ -91,10 +127,12 @@ std::string render_results_csv(const v1::GetResultsResponse& results) {
                                   exact_number(r.from_strain()),
                                   std::to_string(r.rows())};
     for (const v1::MeanStd* m :
-         {&r.solid_fraction(), &r.q_over_p(), &r.p(), &r.coordination(), &r.floating_fraction()}) {
+         {&r.solid_fraction(), &r.q_over_p(), &r.p(), &r.coordination(), &r.floating_fraction(),
+          &r.balance_yy(), &r.balance_xy(), &r.unbalanced_mean(), &r.unbalanced_max()}) {
       f.push_back(exact_number(m->mean()));
       f.push_back(exact_number(m->std()));
     }
+    f.push_back(exact_number(r.capped_fraction()));
     f.push_back(r.reused_from());
     std::string warnings;
     for (int i = 0; i < r.warnings_size(); ++i)
@@ -119,6 +157,10 @@ std::string render_result_block(const v1::RunResult& r) {
   out += table.render();
   for (const std::string& w : r.warnings())
     out += "warning: " + w + '\n';
+  out += "solve check: σyy - wall " + ms(r.balance_yy()) + " P, σxy - wall " + ms(r.balance_xy()) +
+         " P; unbalanced force " + ms(r.unbalanced_mean()) + " (largest " + ms(r.unbalanced_max()) +
+         ") of the mean contact force; " + fixed(100.0 * r.capped_fraction(), 2) +
+         " % of steps at the sweep cap\n";
   out += "compression: " + std::to_string(r.compression_steps()) + " steps, " +
          (r.compression_reached() ? "reached" : "NOT reached") + ", ν " +
          fixed(r.compression_solid_fraction(), kDecimals) + ", σxx/σyy " +

@@ -39,13 +39,15 @@ void Store::append_metrics(const std::string& run_id, const std::string& worker_
   Statement& insert = db_.cached(
       "INSERT OR REPLACE INTO metrics (run_id, step, strain, time, solid_fraction, sxx, syy, "
       "sxy, p, q, q_over_p, coordination, floating_fraction, wall_normal, wall_shear, "
-      "nlgs_iterations, nlgs_residual, max_penetration, kinetic_energy) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "nlgs_iterations, nlgs_residual, max_penetration, kinetic_energy, balance_yy, "
+      "balance_xy, unbalanced_mean, unbalanced_max, capped_fraction) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   for (const MetricRow& r : rows) {
     Query q(insert);
     q->bind_all(run_id, r.step, r.strain, r.time, r.solid_fraction, r.sxx, r.syy, r.sxy, r.p, r.q,
                 r.q_over_p, r.coordination, r.floating_fraction, r.wall_normal, r.wall_shear,
-                r.nlgs_iterations, r.nlgs_residual, r.max_penetration, r.kinetic_energy);
+                r.nlgs_iterations, r.nlgs_residual, r.max_penetration, r.kinetic_energy,
+                r.balance_yy, r.balance_xy, r.unbalanced_mean, r.unbalanced_max, r.capped_fraction);
     q->run();
   }
   tx.commit();
@@ -67,7 +69,8 @@ std::vector<MetricRow> Store::series(const std::string& run_id, std::int64_t fro
     auto q = db_.query(
         "SELECT step, strain, time, solid_fraction, sxx, syy, sxy, p, q, q_over_p, "
         "coordination, floating_fraction, wall_normal, wall_shear, nlgs_iterations, "
-        "nlgs_residual, max_penetration, kinetic_energy FROM metrics "
+        "nlgs_residual, max_penetration, kinetic_energy, balance_yy, balance_xy, "
+        "unbalanced_mean, unbalanced_max, capped_fraction FROM metrics "
         "WHERE run_id = ? AND step >= ? ORDER BY step LIMIT ?",
         source, from_step, limit);
     while (q->step()) {
@@ -80,7 +83,8 @@ std::vector<MetricRow> Store::series(const std::string& run_id, std::int64_t fro
         *v = q->real(c++);
       }
       r.nlgs_iterations = static_cast<int>(q->int64(c++));
-      for (double* v : {&r.nlgs_residual, &r.max_penetration, &r.kinetic_energy}) {
+      for (double* v : {&r.nlgs_residual, &r.max_penetration, &r.kinetic_energy, &r.balance_yy,
+                        &r.balance_xy, &r.unbalanced_mean, &r.unbalanced_max, &r.capped_fraction}) {
         *v = q->real(c++);
       }
       out.push_back(r);

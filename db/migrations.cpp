@@ -180,8 +180,19 @@ CREATE TABLE workers (
 ) STRICT;
 )sql";
 
+// Version 2: the run's own checks of its solve in every time-series row (SeriesRow). Rows
+// stored before have NULL there, read back as NaN.
+constexpr std::string_view kSchema2 = R"sql(
+ALTER TABLE metrics ADD COLUMN balance_yy REAL;
+ALTER TABLE metrics ADD COLUMN balance_xy REAL;
+ALTER TABLE metrics ADD COLUMN unbalanced_mean REAL;
+ALTER TABLE metrics ADD COLUMN unbalanced_max REAL;
+ALTER TABLE metrics ADD COLUMN capped_fraction REAL;
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "studies, runs, metrics, results, artifacts, workers", kSchema1},
+    Migration{2, "solver checks in the metrics", kSchema2},
 };
 
 }  // namespace

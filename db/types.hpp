@@ -154,6 +154,9 @@ struct MetricRow {
   double nlgs_residual = 0.0;
   double max_penetration = 0.0;
   double kinetic_energy = 0.0;
+  double balance_yy = 0.0, balance_xy = 0.0;
+  double unbalanced_mean = 0.0, unbalanced_max = 0.0;
+  double capped_fraction = 0.0;
 };
 
 struct MeanStd {

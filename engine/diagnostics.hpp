@@ -33,6 +33,14 @@ struct StepReport {
   double seconds_detection = 0.0;
   double seconds_solve = 0.0;
   double seconds_total = 0.0;
+
+  // The unbalanced force of the grains (free bodies that carry no wall), m |dv| / dt over the
+  // step, relative to the mean normal force of the contacts that carry one: the mean over the
+  // grains and the largest. Zero in static equilibrium; in a flow, the grains' accelerations,
+  // to which a solve stopped short of its fixed point adds. 0 when no contact carries a force.
+  // Last, so that snapshots before them hold the fields above (engine/world_snapshot.cpp).
+  double unbalanced_mean = 0.0;
+  double unbalanced_max = 0.0;
 };
 
 struct RunStats {

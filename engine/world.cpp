@@ -380,17 +380,29 @@ StepReport World::step() {
                         : parallel_.solver ? solve_partitioned()
                                            : solve_nlgs(solver_bodies_, rows_, settings_);
   const Clock::time_point t_solved = Clock::now();
+  // The unbalanced force of each grain, m |v_end - v_start| / dt: the net force of its contacts
+  // and the external forces over the step (one pass over the bodies, as the copy-back).
+  double unbalanced_sum = 0.0, unbalanced_max = 0.0;
+  int grains = 0;
   for (BodyId b = 0; b < nb; ++b) {
-    bodies_.velocity[b] = Vec2(solver_bodies_[b].vx, solver_bodies_[b].vy);
+    const Vec2 v(solver_bodies_[b].vx, solver_bodies_[b].vy);
+    if (!bodies_.has_wall[b] && !bodies_.absorbed[b] && bodies_.mode[b][kX] == DofMode::Free &&
+        bodies_.mode[b][kY] == DofMode::Free) {
+      const double f = bodies_.mass[b] * (v - bodies_.velocity[b]).norm();
+      unbalanced_sum += f;
+      unbalanced_max = std::max(unbalanced_max, f);
+      ++grains;
+    }
+    bodies_.velocity[b] = v;
     bodies_.angular_velocity[b] = solver_bodies_[b].w;
   }
   int active = 0;
-  double max_pen = 0.0, sum_pen = 0.0;
+  double max_pen = 0.0, sum_pen = 0.0, sum_rn = 0.0;
   int overlapping = 0;
   for (std::size_t k = 0; k < contacts_.size(); ++k) {
     contacts_.rn[k] = rows_[k].rn;
     contacts_.rt[k] = rows_[k].rt;
-    if (rows_[k].rn > 0.0) ++active;
+    if (rows_[k].rn > 0.0) ++active, sum_rn += rows_[k].rn;
     const double g = contacts_.gap[k];
     if (g < 0.0) {
       ++overlapping;
@@ -420,6 +432,13 @@ StepReport World::step() {
   rep.max_penetration = max_pen / dref;
   rep.mean_penetration = overlapping > 0 ? sum_pen / overlapping / dref : 0.0;
   rep.kinetic_energy = kinetic_energy();
+  // Both per grain impulses over the mean normal impulse of the contacts that carry one: the
+  // dt cancels, and the ratio is the unbalanced force relative to the mean contact force.
+  if (grains > 0 && sum_rn > 0.0) {
+    const double mean_rn = sum_rn / active;
+    rep.unbalanced_mean = unbalanced_sum / grains / mean_rn;
+    rep.unbalanced_max = unbalanced_max / mean_rn;
+  }
   rep.seconds_detection = seconds_between(t_start, t_detected);
   rep.seconds_solve = seconds_between(t_detected, t_solved);
   rep.seconds_total = seconds_between(t_start, Clock::now());

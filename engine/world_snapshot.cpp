@@ -2,6 +2,7 @@
 // bytes so a loaded world continues bit for bit. Derived data (contactor poses, the neighbour
 // list, solver scratch arrays) is not stored: it is rebuilt at the next step, and the neighbour
 // list's validity rule makes the rebuild invisible in the results (neighbour_list.hpp).
+#include <cstddef>
 #include <cstring>
 #include <istream>
 #include <ostream>
@@ -17,7 +18,8 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'R', 'N', 'W', 'O', 'R', 'L', 'D'};
 // 3: the contact solver and the Anderson memory after the settings (2 is still read, as NLGS).
-constexpr std::uint32_t kVersion = 3;
+// 4: the step report's unbalanced forces (3 and 2 are still read, with them at 0).
+constexpr std::uint32_t kVersion = 4;
 
 // Types written as their bytes: trivially copyable ones, and Eigen's fixed 2-vector (two
 // doubles, whose copy constructor merely hides that).
@@ -53,6 +55,13 @@ class Reader {
   void pod(T& v) {
     static_assert(kRaw<T>);
     in_.read(reinterpret_cast<char*>(&v), sizeof(T));
+    if (!in_) throw std::runtime_error("world snapshot: truncated");
+  }
+  // The first `n` bytes of `v`: a struct saved before fields were added at its end.
+  template <class T>
+  void prefix(T& v, std::size_t n) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    in_.read(reinterpret_cast<char*>(&v), static_cast<std::streamsize>(n));
     if (!in_) throw std::runtime_error("world snapshot: truncated");
   }
   template <class T>
@@ -166,9 +175,9 @@ World World::load(std::istream& in) {
   Reader r(in);
   std::uint32_t version = 0;
   r.pod(version);
-  if (version != kVersion && version != 2)
+  if (version < 2 || version > kVersion)
     throw std::runtime_error("world snapshot: version " + std::to_string(version) +
-                             " is not supported (expected 2 or " + std::to_string(kVersion) + ")");
+                             " is not supported (expected 2 to " + std::to_string(kVersion) + ")");
   Settings s;
   settings_fields(r, s);
   if (version >= 3) {
@@ -196,7 +205,10 @@ World World::load(std::istream& in) {
   w.contactors_.axis.assign(nc, Vec2(1.0, 0.0));
   w.contactors_.lever.assign(nc, Vec2::Zero());
   contact_fields(r, w.contacts_);
-  r.pod(w.last_);
+  if (version >= 4)
+    r.pod(w.last_);
+  else
+    r.prefix(w.last_, offsetof(StepReport, unbalanced_mean));
   r.pod(w.stats_);
   r.pod(w.time_);
   r.pod(w.dmin_);

@@ -20,6 +20,7 @@ constexpr double kWallFailStrain = 0.2;      // ... spanning at least this much 
 constexpr double kWallWarnLow = 0.6;         // wall normal stress / P
 constexpr double kWallWarnHigh = 1.0 / 0.6;  // wall normal stress / P
 constexpr double kKineticWarn = 5.0;         // KE / E_flow
+constexpr double kBalanceWarn = 0.1;         // |steady mean of (sigma - wall load)| / P
 constexpr double kAnisotropyWarn = 0.1;      // |sxx/syy - 1| after compression
 constexpr double kNotConvergedWarn = 0.01;   // fraction of shear steps at the sweep cap
 
@@ -127,6 +128,17 @@ void RunHealth::check_convergence(std::int64_t not_converged, std::int64_t shear
     warn("convergence", 0.0,
          format("%.0f of %.0f steps hit the sweep cap before the tolerance was met",
                 double(not_converged), double(shear_steps)));
+}
+
+void RunHealth::check_balance(const SteadyState& s) {
+  if (s.rows == 0) return;
+  const double yy = s.balance_yy.mean, xy = s.balance_xy.mean;
+  if (std::abs(yy) > kBalanceWarn || std::abs(xy) > kBalanceWarn)
+    warn("balance", s.from_strain,
+         format("over the steady window the contact stress differs from the wall loads by "
+                "%+.4f P (sigma_yy) and %+.4f P (sigma_xy), beyond %.3f P: the stress is not "
+                "the quasi-static one",
+                yy, xy, kBalanceWarn));
 }
 
 void RunHealth::note_unglued(int grains, double height) {

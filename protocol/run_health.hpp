@@ -12,6 +12,7 @@
 //   compression      -                                        criteria not met
 //   isotropy         -                                        compressed |sxx/syy - 1| > 0.1
 //   convergence      -                                        > 1 % of shear steps at the sweep cap
+//   balance          -                                        steady |sigma - wall load| > B P
 //   glued_layers     -                                        grains touching a wall left free
 //   period_floor     -                                        period held at its floor
 //   thin_sample      -                                        height or period < 2 longest grains
@@ -57,6 +58,8 @@ class RunHealth {
   const HealthIssue* check_row(const SeriesRow& row);
   // At the end of the shear: steps that hit the sweep cap, of the shear steps taken.
   void check_convergence(std::int64_t steps_not_converged, std::int64_t shear_steps);
+  // At the end of the shear: the contact stress against the wall loads over the steady window.
+  void check_balance(const SteadyState& steady);
   void note_unglued(int grains, double height);
   // The compressed cell against the longest grain: the period held at its floor (`floor`,
   // SimpleShear::period_floor) for `floor_steps` compression steps, or a height or period

@@ -21,6 +21,16 @@ struct SeriesRow {
   double nlgs_residual = 0.0;
   double max_penetration = 0.0;  // relative to dmin
   double kinetic_energy = 0.0;
+  // The run's own check of its solve, no reference needed (docs/accuracy.md, "Solver error").
+  // The contact stress against the wall loads, (sigma_yy - wall_normal) / P and
+  // (sigma_xy - wall_shear) / P, with sigma_xy the sum of f_x l_y (the wall plane's traction;
+  // sxy above is the symmetric part): zero in a quasi-static flow; the sample's inertia, and a
+  // solve short of its fixed point, set them off.
+  double balance_yy = 0.0, balance_xy = 0.0;
+  // The grains' unbalanced force relative to the mean contact force (engine/diagnostics.hpp):
+  // the mean over the grains and the largest, each a mean over the row's steps.
+  double unbalanced_mean = 0.0, unbalanced_max = 0.0;
+  double capped_fraction = 0.0;  // of the row's steps, those that hit the sweep cap
 };
 
 // Column names of SeriesRow in CSV order, and one row as CSV.
@@ -35,6 +45,10 @@ struct SteadyState {
   double from_strain = 0.0;  // the window: the last 20 % of the target strain
   int rows = 0;
   MeanStd solid_fraction, q_over_p, p, coordination, floating_fraction;
+  // The solve's own checks over the window (SeriesRow), and the fraction of its steps that hit
+  // the sweep cap.
+  MeanStd balance_yy, balance_xy, unbalanced_mean, unbalanced_max;
+  double capped_fraction = 0.0;
 };
 
 struct CompressionReport {

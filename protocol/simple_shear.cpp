@@ -142,6 +142,10 @@ void SimpleShear::accumulate() {
   sums_.yx += st.yx;
   sums_.wall_x += f.x() / L;
   sums_.wall_y += f.y() / L;
+  const StepReport& step = world_.last_report();
+  sums_.unbalanced_mean += step.unbalanced_mean;
+  sums_.unbalanced_max += step.unbalanced_max;
+  if (!step.converged) ++sums_.capped;
   ++sums_.samples;
 }
 
@@ -183,6 +187,21 @@ SeriesRow SimpleShear::measure() const {
   row.nlgs_residual = last.residual;
   row.max_penetration = last.max_penetration;
   row.kinetic_energy = last.kinetic_energy;
+  const double P = params_.pressure;
+  row.balance_yy = (row.syy - row.wall_normal) / P;
+  // The xy component itself, not the symmetric part: it is the traction of the wall's plane
+  // (the glued layers' virtual contacts are vertical, so they add to xy and not to yx).
+  row.balance_xy = (st.xy - row.wall_shear) / P;
+  if (sums_.samples > 0) {
+    const double n = sums_.samples;
+    row.unbalanced_mean = sums_.unbalanced_mean / n;
+    row.unbalanced_max = sums_.unbalanced_max / n;
+    row.capped_fraction = sums_.capped / n;
+  } else {
+    row.unbalanced_mean = last.unbalanced_mean;
+    row.unbalanced_max = last.unbalanced_max;
+    row.capped_fraction = last.converged ? 0.0 : 1.0;
+  }
   return row;
 }
 
@@ -405,6 +424,7 @@ bool SimpleShear::shear(const ShearObserver& obs) {
   }
   phase_ = ShearPhase::Done;
   health_.check_convergence(world_.stats().steps_not_converged, world_.stats().steps);
+  health_.check_balance(steady_state());
   return true;
 }
 

@@ -121,7 +121,8 @@ class SimpleShear {
   void accumulate();
   struct Sums {
     double xx = 0.0, yy = 0.0, xy = 0.0, yx = 0.0, wall_x = 0.0, wall_y = 0.0;
-    int samples = 0;
+    double unbalanced_mean = 0.0, unbalanced_max = 0.0;
+    int samples = 0, capped = 0;
   };
   Sums sums_;
   double wall_level(ContactorId wall) const;

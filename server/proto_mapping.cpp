@@ -127,6 +127,27 @@ v1::RunResult to_proto(const db::StudyResultRow& row) {
     out.set_compression_solid_fraction(c.value("solid_fraction", 0.0));
     out.set_compression_sxx_over_syy(c.value("sxx_over_syy", 0.0));
   }
+  // The solve's own checks over the steady window, from the worker's report (absent from
+  // results stored before the report carried them: left at zero).
+  if (details.is_object() && details.contains("steady_state") &&
+      details["steady_state"].is_object()) {
+    const auto& st = details["steady_state"];
+    const auto mean_std = [&](const char* key, v1::MeanStd* into) {
+      if (!st.contains(key) || !st[key].is_object()) return;
+      const auto number = [&](const char* field) {
+        const auto it = st[key].find(field);
+        return it != st[key].end() && it->is_number() ? it->get<double>() : 0.0;
+      };
+      into->set_mean(number("mean"));
+      into->set_std(number("std"));
+    };
+    mean_std("balance_yy", out.mutable_balance_yy());
+    mean_std("balance_xy", out.mutable_balance_xy());
+    mean_std("unbalanced_mean", out.mutable_unbalanced_mean());
+    mean_std("unbalanced_max", out.mutable_unbalanced_max());
+    if (st.contains("capped_fraction") && st["capped_fraction"].is_number())
+      out.set_capped_fraction(st["capped_fraction"].get<double>());
+  }
   // Run health's warnings, from the worker's report (a stored result carries no failure: a
   // failed run has no result).
   if (details.is_object() && details.contains("health") && details["health"].is_object()) {

@@ -28,6 +28,11 @@ v1::MetricRow to_metric_row(const Row& r) {
   m.set_nlgs_residual(r.nlgs_residual);
   m.set_max_penetration(r.max_penetration);
   m.set_kinetic_energy(r.kinetic_energy);
+  m.set_balance_yy(r.balance_yy);
+  m.set_balance_xy(r.balance_xy);
+  m.set_unbalanced_mean(r.unbalanced_mean);
+  m.set_unbalanced_max(r.unbalanced_max);
+  m.set_capped_fraction(r.capped_fraction);
   return m;
 }
 
@@ -52,6 +57,11 @@ Row from_metric_row(const v1::MetricRow& m) {
   r.nlgs_residual = m.nlgs_residual();
   r.max_penetration = m.max_penetration();
   r.kinetic_energy = m.kinetic_energy();
+  r.balance_yy = m.balance_yy();
+  r.balance_xy = m.balance_xy();
+  r.unbalanced_mean = m.unbalanced_mean();
+  r.unbalanced_max = m.unbalanced_max();
+  r.capped_fraction = m.capped_fraction();
   return r;
 }
 

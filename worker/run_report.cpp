@@ -56,7 +56,12 @@ nlohmann::json run_summary(const RunParams& p, const std::string& hash, const Si
             {"q_over_p", mean_std_json(s.q_over_p)},
             {"p", mean_std_json(s.p)},
             {"coordination", mean_std_json(s.coordination)},
-            {"floating_fraction", mean_std_json(s.floating_fraction)}}}};
+            {"floating_fraction", mean_std_json(s.floating_fraction)},
+            {"balance_yy", mean_std_json(s.balance_yy)},
+            {"balance_xy", mean_std_json(s.balance_xy)},
+            {"unbalanced_mean", mean_std_json(s.unbalanced_mean)},
+            {"unbalanced_max", mean_std_json(s.unbalanced_max)},
+            {"capped_fraction", s.capped_fraction}}}};
 }
 
 v1::RunResult to_run_result(const RunParams& p, const SimpleShear& run,
@@ -76,6 +81,11 @@ v1::RunResult to_run_result(const RunParams& p, const SimpleShear& run,
   set(out.mutable_p(), s.p);
   set(out.mutable_coordination(), s.coordination);
   set(out.mutable_floating_fraction(), s.floating_fraction);
+  set(out.mutable_balance_yy(), s.balance_yy);
+  set(out.mutable_balance_xy(), s.balance_xy);
+  set(out.mutable_unbalanced_mean(), s.unbalanced_mean);
+  set(out.mutable_unbalanced_max(), s.unbalanced_max);
+  out.set_capped_fraction(s.capped_fraction);
   out.set_compression_steps(c.steps);
   out.set_compression_reached(c.reached);
   out.set_compression_solid_fraction(c.solid_fraction);

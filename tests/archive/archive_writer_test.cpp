@@ -266,6 +266,47 @@ TEST(ArchiveWriter, ResumingAFinishedArchiveClearsCompleteAndResults) {
   EXPECT_TRUE(Reader::open(path).complete());
 }
 
+// An archive written before the solve-check columns of the series existed: read, they are
+// NaN; reopened to append, they are created, NaN for the rows before.
+TEST(ArchiveWriter, SeriesColumnsAddedLaterReadAsNanAndAreCreatedOnAppend) {
+  TempDir dir;
+  const auto path = dir / "run.h5";
+  const std::vector<std::string> later = {"balance_yy", "balance_xy", "unbalanced_mean",
+                                          "unbalanced_max", "capped_fraction"};
+  {
+    Writer w = Writer::create(path, hand_header());
+    w.append_frame(hand_frame(1, 5));
+    w.append_series(std::vector<SeriesRow>{hand_row(10), hand_row(20)});
+  }
+  {  // the archive as an earlier version wrote it
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    for (const std::string& c : later) {
+      const std::string group = "/observables/" + c;
+      ASSERT_GE(H5Ldelete(f, group.c_str(), H5P_DEFAULT), 0) << group;
+    }
+    H5Fclose(f);
+  }
+  {
+    const std::vector<SeriesRow> rows = Reader::open(path).series();
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(rows[1].kinetic_energy, hand_row(20).kinetic_energy);
+    EXPECT_TRUE(std::isnan(rows[0].balance_yy));
+    EXPECT_TRUE(std::isnan(rows[1].capped_fraction));
+  }
+  {
+    Writer w = Writer::open_append(path);
+    w.append_series(hand_row(30));
+  }
+  const std::vector<SeriesRow> rows = Reader::open(path).series();
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_TRUE(std::isnan(rows[0].balance_xy));
+  EXPECT_TRUE(std::isnan(rows[1].unbalanced_mean));
+  EXPECT_EQ(rows[2].balance_yy, hand_row(30).balance_yy);
+  EXPECT_EQ(rows[2].unbalanced_max, hand_row(30).unbalanced_max);
+  EXPECT_EQ(rows[2].step, 30);
+}
+
 TEST(ArchiveWriter, RefusesAnotherGrainCountByName) {
   TempDir dir;
   Writer w = Writer::create(dir / "run.h5", hand_header());

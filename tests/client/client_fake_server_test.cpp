@@ -208,7 +208,7 @@ TEST_F(ClientFakeServer, SeriesPagesIntoOneCsv) {
     lines.push_back(l);
   ASSERT_EQ(lines.size(), 26U);
   EXPECT_EQ(lines[0].substr(0, 33), "step,strain,time,solid_fraction,s");
-  EXPECT_EQ(lines[1], "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0");
+  EXPECT_EQ(lines[1], "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0");
   EXPECT_EQ(lines[25].substr(0, 8), "24,12,0,");
 }
 

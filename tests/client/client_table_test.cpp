@@ -174,10 +174,13 @@ TEST(ClientResults, CsvHasMeanAndStdColumnsAndQuotesNames) {
   EXPECT_EQ(lines[0],
             "run_id,name,case,size_span,seed,from_strain,rows,solid_fraction_mean,"
             "solid_fraction_std,q_over_p_mean,q_over_p_std,p_mean,p_std,coordination_mean,"
-            "coordination_std,floating_fraction_mean,floating_fraction_std,reused_from,warnings");
+            "coordination_std,floating_fraction_mean,floating_fraction_std,balance_yy_mean,"
+            "balance_yy_std,balance_xy_mean,balance_xy_std,unbalanced_mean_mean,"
+            "unbalanced_mean_std,unbalanced_max_mean,unbalanced_max_std,capped_fraction,"
+            "reused_from,warnings");
   EXPECT_EQ(lines[1],
             "run-a,A-S0.000-seed1,A,0,1,0.24,25,0.81234,0.0021,0.4123,0.031,0,0,3.9,"
-            "0.12,0.1,0.01,,");
+            "0.12,0.1,0.01,0,0,0,0,0,0,0,0,0,,");
   EXPECT_EQ(lines[2].rfind("run-b,\"A-S0.500-seed1, \"\"copy\"\"\",A,0.5,", 0), 0U) << lines[2];
 }
 
@@ -203,12 +206,33 @@ TEST(ClientResults, RunHealthWarningsShowInTheNoteTheCsvAndTheBlock) {
       << block;
 }
 
+TEST(ClientResults, TheSolveChecksShowInTheTableAndTheBlock) {
+  granular::v1::GetResultsResponse r = two_results();
+  granular::v1::RunResult* first = r.mutable_results(0);
+  first->mutable_balance_yy()->set_mean(0.0486);
+  first->mutable_balance_yy()->set_std(0.18);
+  first->mutable_balance_xy()->set_mean(-0.0277);
+  first->mutable_unbalanced_mean()->set_mean(0.098);
+  first->mutable_unbalanced_max()->set_mean(1.83);
+  first->set_capped_fraction(0.0125);
+  const auto table = lines_of(render_results_table(r));
+  EXPECT_NE(table[0].find("Δσyy/P"), std::string::npos) << table[0];
+  EXPECT_NE(table[1].find("+0.049  -0.028  0.098"), std::string::npos) << table[1];
+  const std::string block = render_result_block(*first);
+  EXPECT_NE(block.find("solve check: σyy - wall 0.0486 ± 0.1800 P, σxy - wall -0.0277 ± 0.0000 P; "
+                       "unbalanced force 0.0980 ± 0.0000 (largest 1.8300 ± 0.0000) of the mean "
+                       "contact force; 1.25 % of steps at the sweep cap\n"),
+            std::string::npos)
+      << block;
+}
+
 TEST(ClientResults, SeriesColumnsAreMetricRowFieldsInOrder) {
   const auto header = series_header();
-  ASSERT_EQ(header.size(), 18U);
+  ASSERT_EQ(header.size(), 23U);
   EXPECT_EQ(header.front(), "step");
   EXPECT_EQ(header[1], "strain");
-  EXPECT_EQ(header.back(), "kinetic_energy");
+  EXPECT_EQ(header[17], "kinetic_energy");
+  EXPECT_EQ(header.back(), "capped_fraction");
   granular::v1::MetricRow row;
   row.set_step(1200);
   row.set_strain(0.125);

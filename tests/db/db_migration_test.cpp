@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -76,6 +77,37 @@ TEST_F(MigrationTest, ReopeningAMigratedFileAppliesNothingAndKeepsTheData) {
   const auto page = store.list_studies({});
   ASSERT_EQ(page.items.size(), 1u);
   EXPECT_EQ(page.items[0].name, "kept");
+}
+
+// A store of version 1 (no solver-check columns in `metrics`) opened by this build: migrated,
+// its rows kept, the new columns NaN in them.
+TEST_F(MigrationTest, AVersionOneStoreKeepsItsRowsWithTheSolverChecksNan) {
+  {
+    Database db(file());
+    db.exec(migrations()[0].sql);
+    db.exec("PRAGMA application_id = " + std::to_string(kApplicationId) +
+            "; PRAGMA user_version = 1");
+    db.exec(
+        "INSERT INTO studies (id, name, study_json, created_at) VALUES ('st-1', 'old', '{}', 1);"
+        "INSERT INTO runs (id, study_id, ordinal, size_span, seed, name, params_hash, "
+        "params_text, state, max_attempts, created_at) VALUES ('run-1', 'st-1', 0, 0.5, 1, "
+        "'A-S0.500-seed1', 'h', 'granular-run/1', 'QUEUED', 3, 1);"
+        "INSERT INTO metrics (run_id, step, strain, q_over_p, kinetic_energy) VALUES "
+        "('run-1', 100, 0.01, 0.41, 2e-5)");
+  }
+  Store store(file());
+  {
+    Database db(file());
+    EXPECT_EQ(schema_version(db), latest_schema_version());
+  }
+  const std::vector<MetricRow> rows = store.series("run-1", 0, 10);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].step, 100);
+  EXPECT_DOUBLE_EQ(rows[0].q_over_p, 0.41);
+  EXPECT_DOUBLE_EQ(rows[0].kinetic_energy, 2e-5);
+  for (const double v : {rows[0].balance_yy, rows[0].balance_xy, rows[0].unbalanced_mean,
+                         rows[0].unbalanced_max, rows[0].capped_fraction})
+    EXPECT_TRUE(std::isnan(v));
 }
 
 TEST_F(MigrationTest, AFileOfANewerBuildIsRefusedNamingBothVersions) {

@@ -194,6 +194,29 @@ void steady_stress_balances_the_wall_forces() {
   EXPECT_NEAR(syy / wall_n, 1.0, 0.03);
   EXPECT_LT(sxy, 0.0);
   EXPECT_NEAR(sxy / wall_s, 1.0, 0.08);
+  // The run's own check (SeriesRow::balance_*): each row's difference over P, with the xy
+  // component itself, whose traction is the wall's (the symmetric part above is off by the
+  // glued layers' yx share, hence the 8 %).
+  for (const SeriesRow& r : run.series()) {
+    EXPECT_DOUBLE_EQ(r.balance_yy, (r.syy - r.wall_normal) / run.params().pressure);
+    EXPECT_GE(r.unbalanced_mean, 0.0);
+    EXPECT_GE(r.unbalanced_max, r.unbalanced_mean);
+    EXPECT_GE(r.capped_fraction, 0.0);
+    EXPECT_LE(r.capped_fraction, 1.0);
+  }
+  const SteadyState st = run.steady_state();
+  std::printf(
+      "steady balance: yy %+.4f +- %.4f, xy %+.4f +- %.4f; unbalanced force %.4f (largest "
+      "%.4f); capped %.4f\n",
+      st.balance_yy.mean, st.balance_yy.std, st.balance_xy.mean, st.balance_xy.std,
+      st.unbalanced_mean.mean, st.unbalanced_max.mean, st.capped_fraction);
+  EXPECT_LT(std::abs(st.balance_yy.mean), 0.03);
+  EXPECT_LT(std::abs(st.balance_xy.mean), 0.03);
+  EXPECT_GT(st.unbalanced_mean.mean, 0.0);  // a flow: the grains accelerate
+  EXPECT_LT(st.unbalanced_mean.mean, 0.5);
+  EXPECT_EQ(st.capped_fraction, 0.0);
+  for (const HealthIssue& i : run.health().issues())
+    EXPECT_NE(i.check, "balance") << i.message;
 }
 
 // Frictional disks (mu = 0.4) in quasi-static simple shear: q/p about 0.26-0.30 and solid

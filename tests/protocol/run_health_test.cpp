@@ -4,11 +4,21 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <string>
+#include <utility>
+
 #include <limits>
 #include <string>
 
 namespace granular {
 namespace {
+
+std::string format_signed(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.4f", v);
+  return buf;
+}
 
 constexpr double kP = 2.0;
 constexpr double kNuC = 0.80;
@@ -179,6 +189,38 @@ TEST(RunHealth, CompressionConvergenceAndGluedLayers) {
   RunHealth edge = health();
   edge.check_convergence(10, 1000);
   EXPECT_TRUE(edge.issues().empty());
+}
+
+// The contact stress against the wall loads over the steady window: within 0.1 P no warning;
+// beyond, in either component and either sign, one that names both values.
+TEST(RunHealth, SteadyStressOffTheWallLoadsIsWarned) {
+  SteadyState s;
+  s.rows = 10;
+  s.from_strain = 0.8;
+  s.balance_yy.mean = 0.049;  // the largest of four 150-grain runs at I = 1e-2
+  s.balance_xy.mean = -0.028;
+  RunHealth sound = health();
+  sound.check_balance(s);
+  EXPECT_TRUE(sound.issues().empty());
+  for (const auto& [yy, xy] : {std::pair{0.28, 0.05}, std::pair{-0.02, -0.74}}) {
+    s.balance_yy.mean = yy;
+    s.balance_xy.mean = xy;
+    RunHealth h = health();
+    h.check_balance(s);
+    ASSERT_EQ(h.issues().size(), 1u);
+    EXPECT_EQ(h.issues()[0].check, "balance");
+    EXPECT_FALSE(h.issues()[0].fatal);
+    EXPECT_DOUBLE_EQ(h.issues()[0].strain, 0.8);
+    const std::string& m = h.issues()[0].message;
+    EXPECT_NE(m.find(format_signed(yy)), std::string::npos) << m;
+    EXPECT_NE(m.find(format_signed(xy)), std::string::npos) << m;
+  }
+  // A window without rows says nothing.
+  SteadyState empty;
+  empty.balance_yy.mean = 1.0;
+  RunHealth none = health();
+  none.check_balance(empty);
+  EXPECT_TRUE(none.issues().empty());
 }
 
 }  // namespace

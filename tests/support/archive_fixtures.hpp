@@ -195,6 +195,11 @@ inline SeriesRow hand_row(std::int64_t step) {
   r.nlgs_residual = 1.66e-4;
   r.max_penetration = 1e-3 / 7.0;
   r.kinetic_energy = 1e-9 * x;
+  r.balance_yy = -1.0 / (x + 7.0);
+  r.balance_xy = 1e-3 * x;
+  r.unbalanced_mean = 0.05 + x / 1e5;
+  r.unbalanced_max = 1.5;
+  r.capped_fraction = 0.0;
   return r;
 }
 
