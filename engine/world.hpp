@@ -72,6 +72,7 @@ class World {
   double period_length() const { return period_.length; }
   void set_settings(const Settings& settings);
   // Threads of the NLGS sweep (nlgs_partitioned.hpp); 1, the default, is the serial sweep.
+  // The Anderson-accelerated solve is serial whatever is set here (nlgs_anderson.hpp).
   // Results are deterministic for a given count and differ between counts by the visiting
   // order, within the solver tolerance. Not part of a snapshot: a loaded world sweeps on one
   // thread until told otherwise. Throws std::invalid_argument outside 1..64.
