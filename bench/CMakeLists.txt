@@ -26,6 +26,11 @@ target_compile_options(analysis_bench PRIVATE ${GRANULAR_WARNINGS})
 add_executable(accuracy_sweep accuracy_sweep.cpp steady_window.cpp)
 target_link_libraries(accuracy_sweep PRIVATE bench_support granular_picture CLI11::CLI11)
 target_compile_options(accuracy_sweep PRIVATE ${GRANULAR_WARNINGS})
+# Settings certified over many seeds of that harness (docs/accuracy.md, "Certified settings").
+add_executable(certify_settings certify_settings.cpp seed_ensemble.cpp)
+target_link_libraries(certify_settings PRIVATE CLI11::CLI11)
+target_include_directories(certify_settings PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(certify_settings PRIVATE ${GRANULAR_WARNINGS})
 
 # The full paper run's cost, extrapolated from a few measured steps (docs/performance.md).
 add_executable(paper_run_estimate paper_run_estimate.cpp)

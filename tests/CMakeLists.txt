@@ -32,7 +32,8 @@ granular_unit_tests(server granular_server_lib)
 granular_unit_tests(worker granular_worker_lib granular_server_lib)
 # The harness pieces live in bench/ (no library of their own): compiled into their test.
 granular_unit_tests(bench granular_protocol granular_picture tinyxml2::tinyxml2)
-target_sources(bench_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/steady_window.cpp)
+target_sources(bench_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/steady_window.cpp
+                                  ${PROJECT_SOURCE_DIR}/bench/seed_ensemble.cpp)
 
 # Scenes with exact or analytic references (label "physics"), and the engine driven where it
 # could break (label "stability": CI runs the reduced sizes; GRANULAR_STABILITY_FULL=1 in the
