@@ -367,9 +367,20 @@ Writer Writer::open_append(const std::filesystem::path& path) {
   // Series columns this archive predates: created, NaN for the rows it has.
   for (const SeriesColumn& c : layout::series_layout()) {
     if (!c.added_later || h5::exists(ctx, f, c.path)) continue;
-    h5::Dataset d = create_table(ctx, f, c.path, h5::TypeOf<double>::file(), 8);
-    const std::vector<double> nan(e.rows, std::numeric_limits<double>::quiet_NaN());
-    if (e.rows > 0) h5::append_rows(ctx, d.get(), c.path, H5T_NATIVE_DOUBLE, e.rows, nan.data());
+    {
+      h5::Dataset d = create_table(ctx, f, c.path, h5::TypeOf<double>::file(), 8);
+      const std::vector<double> nan(e.rows, std::numeric_limits<double>::quiet_NaN());
+      try {
+        if (e.rows > 0)
+          h5::append_rows(ctx, d.get(), c.path, H5T_NATIVE_DOUBLE, e.rows, nan.data());
+      } catch (...) {
+        // A column shorter than the others would cut every column to its length at the next
+        // open (consistent_extents): without it, the next open creates it again.
+        d.reset();
+        h5::unlink(ctx, f, c.path);
+        throw;
+      }
+    }
     const std::string group = c.path.substr(0, c.path.rfind('/'));
     h5::hard_link(ctx, f, layout::kSeriesStep, group + "/step");
     h5::hard_link(ctx, f, layout::kSeriesTime, group + "/time");

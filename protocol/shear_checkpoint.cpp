@@ -1,6 +1,8 @@
 // SimpleShear's checkpoint: everything needed to continue a run bit for bit, the world included.
+#include <cstddef>
 #include <cstring>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -15,7 +17,15 @@ namespace {
 constexpr char kMagic[8] = {'G', 'R', 'N', 'S', 'H', 'E', 'A', 'R'};
 // 2 adds the count of grains left unglued at the start of the shear and of the compression
 // steps with the period at its floor; 1 is read as none of either.
-constexpr std::uint32_t kVersion = 2;
+// 3: the rows and the row sums carry the solve's own checks (SeriesRow::balance_yy and after);
+// rows of 1 and 2 read NaN there, their sums zero.
+constexpr std::uint32_t kVersion = 3;
+
+// The row sums as versions 1 and 2 wrote them.
+struct SumsV2 {
+  double xx, yy, xy, yx, wall_x, wall_y;
+  int samples;
+};
 
 template <class T>
 void put(std::ostream& o, const T& v) {
@@ -23,9 +33,9 @@ void put(std::ostream& o, const T& v) {
   o.write(reinterpret_cast<const char*>(&v), sizeof(T));
 }
 template <class T>
-void get(std::istream& i, T& v) {
+void get(std::istream& i, T& v, std::size_t bytes = sizeof(T)) {
   static_assert(std::is_trivially_copyable_v<T>);
-  i.read(reinterpret_cast<char*>(&v), sizeof(T));
+  i.read(reinterpret_cast<char*>(&v), static_cast<std::streamsize>(bytes));
   if (!i) throw std::runtime_error("shear checkpoint: truncated");
 }
 
@@ -79,7 +89,7 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
     throw std::runtime_error("shear checkpoint: not a granular shear checkpoint");
   std::uint32_t version = 0;
   get(in, version);
-  if (version != 1 && version != kVersion)
+  if (version < 1 || version > kVersion)
     throw std::runtime_error("shear checkpoint: unsupported version " + std::to_string(version));
   bool same = true;
   identity(params, [&](const auto& expected) {
@@ -107,13 +117,28 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
   get(in, phase);
   get(in, comp);
   Sums sums;
-  get(in, sums);
+  if (version >= 3) {
+    get(in, sums);
+  } else {
+    SumsV2 old;
+    get(in, old);
+    sums.xx = old.xx, sums.yy = old.yy, sums.xy = old.xy, sums.yx = old.yx;
+    sums.wall_x = old.wall_x, sums.wall_y = old.wall_y, sums.samples = old.samples;
+  }
   std::uint64_t rows = 0;
   get(in, rows);
   if (rows > (1ull << 26)) throw std::runtime_error("shear checkpoint: corrupt series length");
   std::vector<SeriesRow> series(rows);
-  for (SeriesRow& r : series)
-    get(in, r);
+  for (SeriesRow& r : series) {
+    if (version >= 3) {
+      get(in, r);
+    } else {  // the fields before the solve's checks, which came last
+      get(in, r, offsetof(SeriesRow, balance_yy));
+      const double unknown = std::numeric_limits<double>::quiet_NaN();
+      r.balance_yy = r.balance_xy = r.unbalanced_mean = r.unbalanced_max = unknown;
+      r.capped_fraction = unknown;
+    }
+  }
   std::int32_t unglued = 0;
   std::int64_t period_floor_steps = 0;
   if (version >= 2) {
@@ -142,8 +167,10 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
     s.start_health();
     for (const SeriesRow& r : s.series_)
       if (s.health_.check_row(r)) s.phase_ = ShearPhase::Failed;
-    if (s.phase_ == ShearPhase::Done)
+    if (s.phase_ == ShearPhase::Done) {
       s.health_.check_convergence(s.world_.stats().steps_not_converged, s.world_.stats().steps);
+      s.health_.check_balance(s.steady_state());
+    }
   }
   return s;
 }

@@ -23,6 +23,7 @@ target_compile_definitions(engine_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SO
 granular_unit_tests(analysis granular_analysis granular_protocol)
 granular_unit_tests(picture granular_picture granular_protocol tinyxml2::tinyxml2)
 granular_unit_tests(protocol granular_protocol)
+target_compile_definitions(protocol_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 granular_unit_tests(study granular_study)
 granular_unit_tests(db granular_db)
 granular_unit_tests(archive granular_archive granular_protocol)

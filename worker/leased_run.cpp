@@ -119,7 +119,14 @@ class Reporter {
         }
         uploads.clear();
       } catch (const LeaseLost& e) {
-        // The store may end a cancelled run between this worker's heartbeat and its upload.
+        // The store may end a cancelled run between this worker's heartbeat and its upload: a
+        // heartbeat says which it was (a cancelled run's reply carries the cancel).
+        if (!cancelled_) {
+          try {
+            take(link_.heartbeat(run_id_, progress));
+          } catch (const std::exception&) {
+          }
+        }
         if (!cancelled_) {
           spdlog::warn("run {}: {}", run_id_, e.what());
           lease_lost_ = true;
@@ -327,6 +334,10 @@ class LeasedRun final : public RunSink {
     archive_->finish();
     archive_.reset();
     reporter_.drain();
+    if (reporter_.cancelled()) {  // the cancel came with the last rows
+      outcome_ = RunOutcome::Cancelled;
+      return;
+    }
     if (reporter_.lease_lost()) {
       outcome_ = RunOutcome::LeaseLost;
       return;
@@ -345,7 +356,11 @@ class LeasedRun final : public RunSink {
     progress_.set_phase("uploading");
     progress_.set_seconds_left(0.0);
     reporter_.set_progress(progress_);
-    reporter_.drain();  // every row reaches the server before the result
+    reporter_.drain();            // every row reaches the server before the result
+    if (reporter_.cancelled()) {  // the cancel came with the last rows
+      outcome_ = RunOutcome::Cancelled;
+      return;
+    }
     if (reporter_.lease_lost()) {
       outcome_ = RunOutcome::LeaseLost;
       return;
