@@ -124,7 +124,9 @@ class Reporter {
         if (!cancelled_) {
           try {
             take(link_.heartbeat(run_id_, progress));
-          } catch (const std::exception&) {
+          } catch (const std::exception& asked) {
+            spdlog::warn("run {}: could not ask whether it was cancelled: {}", run_id_,
+                         asked.what());
           }
         }
         if (!cancelled_) {
