@@ -5,7 +5,11 @@
 //
 // Each variant starts from a copy of the prepared packing, takes one step that is not counted
 // (the first step after a change of settings), then --steps steps; the table gives the mean and
-// the median of the sweeps per step and the seconds per step, on one thread.
+// the median of the sweeps per step and the seconds per step, on one thread, or on each thread
+// count of --threads (e.g. --threads 1,2: every variant on one thread, then on two, so their
+// ratio is measured within one run):
+//
+//   ./build/bench/solver_variants --grains 4000 --steps 10 --only "warm 1" --threads 1,2
 //
 // Same problem, same answer: the uncounted first step starts every variant from the same state
 // with the same contacts, so its contact forces are compared with a reference solve of that
@@ -45,15 +49,21 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--steps", steps, "Steps measured per variant")->capture_default_str();
   app.add_option("--tol", tol, "NLGS tolerance")->capture_default_str();
-  std::string only;
+  std::vector<std::string> only;
   bool each = false;
+  std::vector<int> thread_counts{1};
+  app.add_option("--threads", thread_counts, "Thread counts each variant runs on, e.g. 1,2")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 64));
   int reference_memory = 0;
   app.add_option("--reference-anderson", reference_memory,
                  "Solve the reference step with Anderson acceleration of this memory (0: plain "
                  "NLGS; a 10 000-grain reference takes hours without it)")
       ->capture_default_str();
   app.add_flag("--each", each, "Print every step's sweeps");
-  app.add_option("--only", only, "Run only the variants whose name contains this text");
+  app.add_option("--only", only,
+                 "Run only the variants whose name contains one of these texts, separated by |")
+      ->delimiter('|');
   CLI11_PARSE(app, argc, argv);
 
   const BoxScene& prepared = bench::dense_sheared_packing({grains, 0.5, lambda_max});
@@ -99,40 +109,45 @@ int main(int argc, char** argv) {
     }
     return std::sqrt(d2 / f2);
   };
-  std::printf("%-22s %12s %12s %10s %8s %10s %10s\n", "variant", "sweeps mean", "sweeps med",
-              "s / step", "capped", "force err", "max err");
-  for (const Variant& v : variants) {
-    if (!only.empty() && v.name.find(only) == std::string::npos) continue;
-    BoxScene scene = prepared;
-    World& w = scene.world;
-    Settings s = w.settings();
-    s.tolerance = tol;
-    s.warm_start_scale = v.warm;
-    s.solver = v.anderson > 0 ? ContactSolver::Anderson : ContactSolver::Nlgs;
-    s.anderson_memory = std::max(1, v.anderson);
-    w.set_settings(s);
-    w.step();
-    std::vector<ContactRecord> first;
-    w.contact_records(first);
-    double max_err = 0.0;
-    const double err = force_error(first, max_err);
-    std::vector<int> sweeps;
-    double seconds = 0.0;
-    int capped = 0;
-    for (int k = 0; k < steps; ++k) {
-      const StepReport r = w.step();
-      sweeps.push_back(r.iterations);
-      if (each) std::printf("  step %d: %d sweeps\n", k, r.iterations);
-      seconds += r.seconds_total;
-      capped += r.converged ? 0 : 1;
+  std::printf("%-22s %8s %12s %12s %10s %8s %10s %10s\n", "variant", "threads", "sweeps mean",
+              "sweeps med", "s / step", "capped", "force err", "max err");
+  for (const Variant& v : variants)
+    for (const int threads : thread_counts) {
+      if (!only.empty() && std::none_of(only.begin(), only.end(), [&](const std::string& o) {
+            return v.name.find(o) != std::string::npos;
+          }))
+        continue;
+      BoxScene scene = prepared;
+      World& w = scene.world;
+      w.set_threads(threads);
+      Settings s = w.settings();
+      s.tolerance = tol;
+      s.warm_start_scale = v.warm;
+      s.solver = v.anderson > 0 ? ContactSolver::Anderson : ContactSolver::Nlgs;
+      s.anderson_memory = std::max(1, v.anderson);
+      w.set_settings(s);
+      w.step();
+      std::vector<ContactRecord> first;
+      w.contact_records(first);
+      double max_err = 0.0;
+      const double err = force_error(first, max_err);
+      std::vector<int> sweeps;
+      double seconds = 0.0;
+      int capped = 0;
+      for (int k = 0; k < steps; ++k) {
+        const StepReport r = w.step();
+        sweeps.push_back(r.iterations);
+        if (each) std::printf("  step %d: %d sweeps\n", k, r.iterations);
+        seconds += r.seconds_total;
+        capped += r.converged ? 0 : 1;
+      }
+      double mean = 0.0;
+      for (int x : sweeps)
+        mean += x;
+      mean /= steps;
+      std::nth_element(sweeps.begin(), sweeps.begin() + steps / 2, sweeps.end());
+      std::printf("%-22s %8d %12.0f %12d %10.4f %8d %10.2e %10.2e\n", v.name.c_str(), threads, mean,
+                  sweeps[steps / 2], seconds / steps, capped, err, max_err);
     }
-    double mean = 0.0;
-    for (int x : sweeps)
-      mean += x;
-    mean /= steps;
-    std::nth_element(sweeps.begin(), sweeps.begin() + steps / 2, sweeps.end());
-    std::printf("%-22s %12.0f %12d %10.4f %8d %10.2e %10.2e\n", v.name.c_str(), mean,
-                sweeps[steps / 2], seconds / steps, capped, err, max_err);
-  }
   return 0;
 }

@@ -1,6 +1,7 @@
 # The contact-dynamics engine (docs/engine.md): bodies, detection, the NLGS solve and its
 # partitioned form, the world and its snapshots. It depends on nothing above geometry/.
 add_library(granular_engine STATIC
+  anderson_iteration.cpp
   box_scene.cpp
   broad_phase.cpp
   contact_set.cpp

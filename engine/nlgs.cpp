@@ -33,6 +33,21 @@ void apply_impulses(std::span<SolverBody> bodies, std::span<const SolverRow> row
   }
 }
 
+namespace nlgs_detail {
+
+[[gnu::noinline]] void sweep(SolverBody* bodies, SolverRow* rows, std::size_t begin,
+                             std::size_t end, bool forward, double omega) {
+  if (forward) {
+    for (std::size_t k = begin; k < end; ++k)
+      visit(bodies, rows[k], omega);
+  } else {
+    for (std::size_t k = end; k-- > begin;)
+      visit(bodies, rows[k], omega);
+  }
+}
+
+}  // namespace nlgs_detail
+
 NlgsResult solve_nlgs(std::span<SolverBody> bodies, std::span<SolverRow> rows,
                       const Settings& settings) {
   NlgsResult res;

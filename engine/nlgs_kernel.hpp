@@ -57,6 +57,12 @@ inline void visit(SolverBody* bodies, SolverRow& r, double omega) {
   apply(a, b, r, dn, dt);
 }
 
+// Visits rows [begin, end) forward, or backward from end - 1. Out of line (nlgs.cpp) on
+// purpose: inlined into the phase logic of the partitioned solve, the loop compiled to code 15 %
+// slower per contact than the serial sweep's (measured at 1 000 grains).
+void sweep(SolverBody* bodies, SolverRow* rows, std::size_t begin, std::size_t end, bool forward,
+           double omega);
+
 // The sums of the convergence check (nlgs.hpp) over a range of rows. Partial sums of disjoint
 // ranges combine by add(); the serial solver takes one range, so its arithmetic is one chain.
 struct CheckSums {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/anderson_iteration.hpp"
 #include "engine/nlgs_kernel.hpp"
 
 namespace granular {
@@ -18,18 +19,149 @@ inline bool fixed(const SolverBody& b) {
   return b.imx == 0.0 && b.imy == 0.0 && b.ii == 0.0;
 }
 
-// Not inlined on purpose: inlined into the phase logic of solve(), the loop compiled to code
-// 15 % slower per contact than the serial sweep's (measured at 1 000 grains).
-[[gnu::noinline]] void sweep(SolverBody* bodies, SolverRow* rows, std::uint32_t begin,
-                             std::uint32_t end, bool forward, double omega) {
-  if (forward) {
-    for (std::uint32_t k = begin; k < end; ++k)
-      nlgs_detail::visit(bodies, rows[k], omega);
-  } else {
-    for (std::uint32_t k = end; k-- > begin;)
-      nlgs_detail::visit(bodies, rows[k], omega);
+using nlgs_detail::sweep;
+
+// One member of the team in one solve: its groups of rows, the meetings of a sweep, its share
+// of the convergence check and of the Anderson iteration's sums (the Team of
+// anderson_iteration.hpp).
+class Member {
+ public:
+  struct Shared {
+    ThreadTeam& team;
+    SolverBody* bodies;
+    SolverRow* rows;
+    std::uint32_t row_count;
+    const std::vector<std::uint32_t>& group_start;  // 2T + 2 offsets: strips, interfaces, rest
+    bool any_interface, any_rest;
+    std::vector<nlgs_detail::CheckSums>& partial_checks;  // 2T: two sets, used alternately
+    std::vector<double>& partial_sums;                    // 2T slots of kSumStride
+    const Settings& settings;
+  };
+  static constexpr std::size_t kSumStride = 1 + 2 * anderson_detail::kMaxMemory;
+
+  Member(const Shared& s, int t) : s_(s), t_(t), T_(s.team.size()) {}
+
+  SolverBody* bodies() { return s_.bodies; }
+  SolverRow* rows() { return s_.rows; }
+
+  // One sweep, in the order [strips | interfaces | rest] forward and its reverse backward.
+  void sweep_once(bool forward) {
+    if (forward) {
+      phase(Strip, true);
+      phase(Interface, true);
+      phase(Rest, true);
+    } else {
+      phase(Rest, false);
+      phase(Interface, false);
+      phase(Strip, false);
+    }
   }
-}
+  void sweep_pair() {
+    sweep_once(true);
+    sweep_once(false);
+  }
+  void sweep_forward() { sweep_once(true); }
+
+  // The rows this member sweeps: its strip, its interface and (member 0) the rest. After a
+  // sweep each of them was last written by this member, so reading them needs no meeting.
+  template <class F>
+  void own_rows(F&& f) {
+    f(begin(strip()), end(strip()));
+    if (s_.any_interface) f(begin(interface()), end(interface()));
+    if (s_.any_rest && t_ == 0) f(begin(rest()), end(rest()));
+  }
+  // The same rows, group by group with the meetings of a sweep, and one meeting after, so the
+  // bodies they write are never written by two members at once. The members come from a
+  // meeting (sum), so the strips need none before them.
+  template <class F>
+  void own_rows_by_group(F&& f) {
+    f(begin(strip()), end(strip()));
+    if (s_.any_interface) {
+      s_.team.barrier();
+      f(begin(interface()), end(interface()));
+    }
+    if (s_.any_rest) {
+      s_.team.barrier();
+      if (t_ == 0) f(begin(rest()), end(rest()));
+    }
+    s_.team.barrier();
+    last_ = None;
+  }
+
+  // v[0..n) summed over the members, in member order on every member: one result.
+  void sum(double* v, int n) {
+    double* slots = s_.partial_sums.data() + (sums_ & 1) * std::size_t(T_) * kSumStride;
+    ++sums_;
+    std::copy(v, v + n, slots + std::size_t(t_) * kSumStride);
+    s_.team.barrier();
+    for (int i = 0; i < n; ++i) {
+      double total = 0.0;
+      for (int m = 0; m < T_; ++m)
+        total += slots[std::size_t(m) * kSumStride + std::size_t(i)];
+      v[i] = total;
+    }
+  }
+
+  // The check reads every body and changes none: each member takes a slice of the rows.
+  NlgsResult check() {
+    nlgs_detail::CheckSums* partial = s_.partial_checks.data() + (checks_ & 1) * std::size_t(T_);
+    ++checks_;
+    s_.team.barrier();
+    last_ = None;
+    const auto ut = static_cast<std::uint64_t>(t_);
+    const auto lo = static_cast<std::uint32_t>(std::uint64_t(s_.row_count) * ut / T_),
+               hi = static_cast<std::uint32_t>(std::uint64_t(s_.row_count) * (ut + 1) / T_);
+    partial[t_] = {};
+    nlgs_detail::accumulate_check(s_.bodies, s_.rows + lo, s_.rows + hi, partial[t_]);
+    s_.team.barrier();
+    // Every member combines the same partial sums in the same order: one decision.
+    nlgs_detail::CheckSums sums;
+    for (int m = 0; m < T_; ++m)
+      sums.add(partial[m]);
+    return nlgs_detail::finish_check(sums, s_.settings);
+  }
+
+  // Plain NLGS: symmetric sweeps, a check every check_every.
+  NlgsResult nlgs() {
+    const Settings& settings = s_.settings;
+    int done = 0;
+    while (true) {
+      const int block = std::min(settings.check_every, settings.max_iterations - done);
+      for (int s = 0; s < block; ++s, ++done)
+        sweep_once((done & 1) == 0);
+      NlgsResult res = check();
+      res.iterations = done;
+      if (res.converged || done >= settings.max_iterations) return res;
+    }
+  }
+
+ private:
+  enum Phase { None, Strip, Interface, Rest };
+
+  std::size_t strip() const { return std::size_t(t_); }
+  std::size_t interface() const { return std::size_t(T_ + t_); }
+  std::size_t rest() const { return std::size_t(2 * T_); }
+  std::size_t begin(std::size_t g) const { return s_.group_start[g]; }
+  std::size_t end(std::size_t g) const { return s_.group_start[g + 1]; }
+
+  // Every member takes the same sequence of phases, so they agree on every meeting.
+  void phase(Phase p, bool forward) {
+    if (p == Interface && !s_.any_interface) return;
+    if (p == Rest && !s_.any_rest) return;
+    // A strip follows a strip on the same thread's own bodies, and the rest follows the rest
+    // on thread 0 alone: no meeting needed between those.
+    if (last_ != None && !(last_ == p && p != Interface)) s_.team.barrier();
+    last_ = p;
+    const std::size_t g = p == Strip ? strip() : p == Interface ? interface() : rest();
+    if (p == Rest && t_ != 0) return;
+    sweep(s_.bodies, s_.rows, begin(g), end(g), forward, s_.settings.relaxation);
+  }
+
+  const Shared& s_;
+  int t_, T_;
+  Phase last_ = None;
+  std::uint64_t checks_ = 0, sums_ = 0;
+};
 
 }  // namespace
 
@@ -250,66 +382,25 @@ NlgsResult PartitionedNlgs::solve(std::span<SolverBody> bodies, std::span<Solver
 
   const int T = team_.size();
   const auto rest = static_cast<std::size_t>(2 * T);
-  const bool any_interface = group_start_[rest] > group_start_[std::size_t(T)];
-  const bool any_rest = group_start_[rest + 1] > group_start_[rest];
-  const double omega = settings.relaxation;
-  SolverBody* body = work_bodies_.data();
-  SolverRow* row = work_rows_.data();
-  const auto nr = static_cast<std::uint32_t>(work_rows_.size());
-  // Two sets of partial sums, used alternately: a member writing the next check's sums cannot
-  // disturb one still reading this check's, as they are a barrier apart.
+  const bool anderson = settings.solver == ContactSolver::Anderson;
+  if (anderson) anderson_.resize(work_rows_.size(), settings.anderson_memory);
   partial_.resize(2 * std::size_t(T));
-
+  partial_sums_.resize(2 * std::size_t(T) * Member::kSumStride);
+  const Member::Shared shared{team_,
+                              work_bodies_.data(),
+                              work_rows_.data(),
+                              static_cast<std::uint32_t>(work_rows_.size()),
+                              group_start_,
+                              group_start_[rest] > group_start_[std::size_t(T)],
+                              group_start_[rest + 1] > group_start_[rest],
+                              partial_,
+                              partial_sums_,
+                              settings};
   team_.run([&](int t) {
-    const auto ut = static_cast<std::size_t>(t);
-    enum Phase { None, Strip, Interface, Rest };
-    Phase last = None;
-    // Every member takes the same sequence of phases, so they agree on every barrier.
-    auto phase = [&](Phase p, bool forward) {
-      if (p == Interface && !any_interface) return;
-      if (p == Rest && !any_rest) return;
-      // A strip follows a strip on the same thread's own bodies, and the rest follows the rest
-      // on thread 0 alone: no meeting needed between those.
-      if (last != None && !(last == p && p != Interface)) team_.barrier();
-      last = p;
-      std::size_t g = p == Strip ? ut : p == Interface ? ut + std::size_t(T) : rest;
-      if (p == Rest && t != 0) return;
-      sweep(body, row, group_start_[g], group_start_[g + 1], forward, omega);
-    };
-    int done = 0;
-    for (std::size_t check = 0;; ++check) {
-      nlgs_detail::CheckSums* partial = partial_.data() + (check & 1) * std::size_t(T);
-      const int block = std::min(settings.check_every, settings.max_iterations - done);
-      for (int s = 0; s < block; ++s, ++done) {
-        if ((done & 1) == 0) {
-          phase(Strip, true);
-          phase(Interface, true);
-          phase(Rest, true);
-        } else {
-          phase(Rest, false);
-          phase(Interface, false);
-          phase(Strip, false);
-        }
-      }
-      team_.barrier();
-      last = None;
-      // The check reads every body and changes none: each member takes a slice of the rows.
-      partial[ut] = {};
-      const std::uint32_t lo = static_cast<std::uint32_t>(std::uint64_t(nr) * ut / T),
-                          hi = static_cast<std::uint32_t>(std::uint64_t(nr) * (ut + 1) / T);
-      nlgs_detail::accumulate_check(body, row + lo, row + hi, partial[ut]);
-      team_.barrier();
-      // Every member combines the same partial sums in the same order: one decision.
-      nlgs_detail::CheckSums sums;
-      for (int m = 0; m < T; ++m)
-        sums.add(partial[m]);
-      NlgsResult res = nlgs_detail::finish_check(sums, settings);
-      res.iterations = done;
-      if (res.converged || done >= settings.max_iterations) {
-        if (t == 0) result = res;
-        return;
-      }
-    }
+    Member member(shared, t);
+    const NlgsResult res =
+        anderson ? anderson_detail::iterate(member, anderson_, settings) : member.nlgs();
+    if (t == 0) result = res;
   });
 
   for (std::size_t b = 0; b < bodies.size(); ++b)

@@ -15,6 +15,10 @@
 // axis) are read by every thread and never change; each thread gets its own copy, so no two
 // threads write the same memory.
 //
+// The Anderson-accelerated solve (nlgs_anderson.hpp) runs on the same partition: the map it
+// accelerates is this symmetric sweep pair, its per-row passes are split like the sweep, and its
+// sums are combined in member order (anderson_iteration.hpp).
+//
 // For a given thread count the result is deterministic: the groups depend only on the
 // positions, and each group's order is the rows' order. It differs from the serial sweep (and
 // from another thread count) by the visiting order, i.e. within the solver tolerance.
@@ -24,6 +28,7 @@
 #include <span>
 #include <vector>
 
+#include "engine/anderson_iteration.hpp"
 #include "engine/nlgs.hpp"
 #include "engine/nlgs_kernel.hpp"
 #include "engine/thread_team.hpp"
@@ -48,7 +53,8 @@ class PartitionedNlgs {
 
   int threads() const { return team_.size(); }
 
-  // Solves like solve_nlgs. `body_x` is each body's x (wrapped into the period when there is
+  // Solves like solve_nlgs, or like solve_nlgs_anderson when settings.solver is Anderson (the
+  // same iteration, anderson_iteration.hpp, over these sweeps). `body_x` is each body's x (wrapped into the period when there is
   // one); `body_kind` is kBodySpread for a body that spans the box and 0 otherwise (a body with
   // no free axis is recognised by its inverse masses); `row_x` is the x of each contact point.
   // period_length 0 means a box without periodic boundary (the strips then span the bodies' x
@@ -83,6 +89,8 @@ class PartitionedNlgs {
   std::vector<SolverBody> work_bodies_;
   std::vector<SolverRow> work_rows_;
   std::vector<nlgs_detail::CheckSums> partial_;
+  std::vector<double> partial_sums_;    // the Anderson iteration's sums, per member
+  anderson_detail::Vectors anderson_;  // the Anderson iteration's vectors, in work_rows_ order
 };
 
 }  // namespace granular

@@ -19,7 +19,7 @@ const char* to_string(ConvergenceNorm norm);
 // How the contact impulses of a step are solved (both meet the same convergence check).
 enum class ContactSolver : unsigned char {
   Nlgs,      // nonlinear Gauss-Seidel: symmetric sweeps until the check passes (nlgs.hpp)
-  Anderson,  // the same sweeps, Anderson-accelerated (nlgs_anderson.hpp); serial only
+  Anderson,  // the same sweeps, Anderson-accelerated (nlgs_anderson.hpp)
 };
 
 // "nlgs" or "anderson": the names study files use.

@@ -375,10 +375,10 @@ StepReport World::step() {
   // 5: contact impulses.
   build_rows();
   apply_impulses(solver_bodies_, rows_);
-  const NlgsResult nl = settings_.solver == ContactSolver::Anderson
+  const NlgsResult nl = parallel_.solver ? solve_partitioned()
+                        : settings_.solver == ContactSolver::Anderson
                             ? solve_nlgs_anderson(solver_bodies_, rows_, settings_)
-                        : parallel_.solver ? solve_partitioned()
-                                           : solve_nlgs(solver_bodies_, rows_, settings_);
+                            : solve_nlgs(solver_bodies_, rows_, settings_);
   const Clock::time_point t_solved = Clock::now();
   // The unbalanced force of each grain, m |v_end - v_start| / dt: the net force of its contacts
   // and the external forces over the step (one pass over the bodies, as the copy-back).

@@ -8,13 +8,6 @@ namespace granular {
 
 DriveResult drive_run(const RunParams& params, const std::string& params_hash,
                       const DriveOptions& options, RunSink& sink) {
-  // The accelerated solve is serial (engine/nlgs_anderson.hpp): say so rather than let a
-  // thread count look used.
-  if (options.threads > 1 && params.solver_method == ContactSolver::Anderson)
-    spdlog::warn(
-        "{}: the anderson contact solve runs on one thread; {} threads apply to the "
-        "nlgs solve only (study solver.method)",
-        options.label, options.threads);
   std::unique_ptr<SimpleShear> run = sink.resume(params);
   if (run) {
     run->set_threads(options.threads);

@@ -240,3 +240,99 @@ TEST(NlgsAnderson, AStepItOnceCycledOnConverges) {
 
 }  // namespace
 }  // namespace granular
+
+namespace granular {
+namespace {
+
+// The same iteration on two threads, over the partitioned sweep (engine/nlgs_partitioned.hpp):
+// it passes the same check, with forces as close to a tight reference as NLGS's, in fewer
+// sweeps, and reaches the same motion when converged tightly.
+TEST(NlgsAnderson, OnTwoThreadsItSolvesTheSameProblem) {
+  World reference = load(ContactSolver::Anderson, 1e-9, 1000000);
+  ASSERT_TRUE(reference.step().converged);
+  std::vector<ContactRecord> ref, nlgs_forces, split_forces;
+  reference.contact_records(ref);
+
+  World nlgs = load(ContactSolver::Nlgs, 1.666e-4);
+  const StepReport rn = nlgs.step();
+  ASSERT_TRUE(rn.converged);
+  nlgs.contact_records(nlgs_forces);
+
+  World split = load(ContactSolver::Anderson, 1.666e-4);
+  split.set_threads(2);
+  const StepReport rs = split.step();
+  ASSERT_NE(split.last_partition(), nullptr);
+  const PartitionStats& p = *split.last_partition();
+  // Both strips and the interfaces hold contacts: the split is really used.
+  ASSERT_EQ(p.strip_rows.size(), 2u);
+  EXPECT_GT(p.strip_rows[0], 100);
+  EXPECT_GT(p.strip_rows[1], 100);
+  EXPECT_GT(p.interface_rows[0] + p.interface_rows[1], 0);
+  ASSERT_TRUE(rs.converged);
+  EXPECT_LT(rs.residual, 1.666e-4);
+  split.contact_records(split_forces);
+  const double en = force_error(nlgs_forces, ref), es = force_error(split_forces, ref);
+  std::printf("sweeps: nlgs %d, anderson on 2 threads %d; force error: nlgs %.3g, anderson %.3g\n",
+              rn.iterations, rs.iterations, en, es);
+  EXPECT_LT(es, 2.0 * en + 1e-3);
+  EXPECT_LT(rs.iterations, rn.iterations);
+  for (const ContactRecord& c : split_forces) {
+    EXPECT_GE(c.fn, 0.0);
+    EXPECT_LE(std::abs(c.ft), 0.4 * c.fn * (1.0 + 1e-12) + 1e-15);
+  }
+
+  World tight = load(ContactSolver::Anderson, 1e-9, 1000000);
+  tight.set_threads(2);
+  ASSERT_TRUE(tight.step().converged);
+  const BodyTable& got = tight.bodies();
+  const BodyTable& want = reference.bodies();
+  double d2 = 0.0, v2 = 0.0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    d2 += (got.velocity[i] - want.velocity[i]).squaredNorm();
+    v2 += want.velocity[i].squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(d2 / v2), 1e-6);
+}
+
+// For a given thread count a run is deterministic, and the stall guard works on the partition
+// too (the step the serial iteration once cycled on).
+TEST(NlgsAnderson, OnTwoThreadsItIsDeterministicAndConvergesWhereItOnceCycled) {
+  auto run = [] {
+    World w = load(ContactSolver::Anderson, 1.666e-4, 10000);
+    w.set_threads(2);
+    std::int64_t sweeps = 0;
+    for (int k = 0; k < 10; ++k) {
+      const StepReport r = w.step();
+      EXPECT_TRUE(r.converged) << "step " << k;
+      sweeps += r.iterations;
+    }
+    // The motion as bytes (a snapshot also holds the run's timings).
+    const BodyTable& b = w.bodies();
+    std::string motion;
+    auto add = [&](const auto& v) {
+      motion.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0]));
+    };
+    add(b.position);
+    add(b.velocity);
+    add(b.angle);
+    add(b.angular_velocity);
+    return std::make_pair(motion, sweeps);
+  };
+  const auto first = run(), second = run();
+  EXPECT_EQ(first.second, second.second);
+  EXPECT_TRUE(first.first == second.first) << "two runs on two threads differ";
+
+  const std::string path =
+      std::string(GRANULAR_SOURCE_DIR) + "/tests/engine/data/anderson_cycle.snapshot";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << path;
+  World w = World::load(in);
+  ASSERT_EQ(w.settings().solver, ContactSolver::Anderson);
+  w.set_threads(2);
+  const StepReport r = w.step();
+  EXPECT_TRUE(r.converged) << r.iterations << " sweeps, residual " << r.residual;
+  std::printf("cycle step on 2 threads: %d sweeps, residual %.3g\n", r.iterations, r.residual);
+}
+
+}  // namespace
+}  // namespace granular
