@@ -5,6 +5,7 @@ add_library(granular_client_lib STATIC
   frame_commands.cpp
   result_commands.cpp
   rpc_error.cpp
+  safe_output.cpp
   study_commands.cpp
   table.cpp
   watch_command.cpp

@@ -18,6 +18,7 @@
 #include "client/frame_commands.hpp"
 #include "client/result_commands.hpp"
 #include "client/rpc_error.hpp"
+#include "client/safe_output.hpp"
 #include "client/study_commands.hpp"
 #include "client/watch_command.hpp"
 
@@ -27,6 +28,8 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("granular"));
   spdlog::cfg::load_env_levels();
 
+  // Whatever is printed, control characters in the data are shown, not obeyed.
+  const ControlFreeStream safe_out(std::cout), safe_err(std::cerr);
   CLI::App app{"granular: client of the granular study service"};
   app.require_subcommand(1);
   // --server and --timeout also after the sub-command ("granular list --server h:1").
@@ -52,8 +55,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kExitBadRequest;
   }
 
-  const std::string address = resolve_address(server, std::getenv(kServerEnv));
+  std::string address;
   try {
+    address = resolve_address(server, std::getenv(kServerEnv));
     Connection connection(address, std::chrono::milliseconds(std::llround(timeout_s * 1000.0)));
     for (const Command& command : commands)
       if (command.app->parsed()) return command.run(connection, std::cout, std::cerr);

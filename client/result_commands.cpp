@@ -229,13 +229,14 @@ int write_series(Connection& connection, const SeriesArgs& args, std::ostream& o
   v1::GetSeriesRequest request;
   request.set_run_id(args.run_id);
   request.set_page_size(args.page_size);
-  out << csv_line(series_header());
   long long rows = 0;
-  for (;;) {
+  for (bool first = true;; first = false) {
     grpc::ClientContext context;
     connection.prepare_unary(context);
     v1::GetSeriesResponse page;
     check(connection.stub().GetSeries(&context, request, &page));
+    // The header once the run is known to exist: an error leaves stdout empty.
+    if (first) out << csv_line(series_header());
     for (const v1::MetricRow& row : page.rows())
       out << csv_line(series_values(row));
     rows += page.rows_size();

@@ -159,7 +159,11 @@ std::string read_study_file(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw ClientError(kExitBadRequest, "cannot read " + path);
-  return text.str();
+  // gRPC refuses a string field that is not UTF-8 with a bare INTERNAL: say where it breaks.
+  std::string bytes = text.str();
+  if (const std::size_t bad = first_invalid_utf8(bytes); bad != std::string::npos)
+    throw ClientError(kExitBadRequest, path + ": not UTF-8 at byte " + std::to_string(bad));
+  return bytes;
 }
 
 int submit_study(Connection& connection, const SubmitArgs& args, std::ostream& out,

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "client/rpc_error.hpp"
+#include "client/safe_output.hpp"
 #include "client/table.hpp"
 
 namespace granular::client {
@@ -231,10 +232,14 @@ void WatchDisplay::redraw(const v1::StudyEvent& event) {
   const std::vector<std::string> lines = render_watch_frame(event, size.columns, size.rows);
   // Back to the first line of the previous frame, then each line cleared and rewritten;
   // "erase below" removes what remains of a longer previous frame.
-  if (drawn_lines_ > 0) err_ << "\x1b[" << drawn_lines_ << "A\r";
-  for (const std::string& line : lines)
-    err_ << "\x1b[2K" << line << '\n';
-  err_ << "\x1b[J" << std::flush;
+  // The control sequences are the program's own (safe_output.hpp); the lines are data.
+  if (drawn_lines_ > 0) write_control(err_, "\x1b[" + std::to_string(drawn_lines_) + "A\r");
+  for (const std::string& line : lines) {
+    write_control(err_, "\x1b[2K");
+    err_ << line << '\n';
+  }
+  write_control(err_, "\x1b[J");
+  err_ << std::flush;
   drawn_lines_ = lines.size();
 }
 

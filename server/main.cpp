@@ -68,6 +68,9 @@ int serve(const Args& a) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
+  // No SO_REUSEPORT: with it, gRPC binds port 0 twice (two free ports, one never reported), and
+  // a second server could share a port already in use instead of failing to start.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(a.listen, grpc::InsecureServerCredentials(), &port);
   // Requests beyond this are refused by gRPC (RESOURCE_EXHAUSTED); a study's own limit is
   // smaller and named (study_json). Artifact chunks are 1 MiB.

@@ -21,12 +21,16 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// page_size as the list methods take it: negative refused, 0 the default, capped.
+// page_size as the list methods take it: 0 the default; negative or above the limit refused
+// (a client asking for more than it can get should know, not find out from a short page).
 int page_size(int requested, int fallback, int cap, const char* field) {
   if (requested < 0)
     throw StudyError(field, std::string(field) + " " + std::to_string(requested) + " is negative");
+  if (requested > cap)
+    throw StudyError(field, std::string(field) + " " + std::to_string(requested) +
+                                " is above the limit of " + std::to_string(cap));
   if (requested == 0) return fallback;
-  return std::min(requested, cap);
+  return requested;
 }
 
 // The store refuses a list query with "bad page_token ..." or "bad filter ..." (db/filter.cpp).
@@ -308,8 +312,9 @@ grpc::Status StudyServiceImpl::GetResults(grpc::ServerContext*, const v1::GetRes
 grpc::Status StudyServiceImpl::GetSeries(grpc::ServerContext*, const v1::GetSeriesRequest* req,
                                          v1::GetSeriesResponse* resp) {
   try {
-    if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
+    // The request's own fields first, then the store.
     const int size = page_size(req->page_size(), 1000, 100000, "page_size");
+    if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
     std::int64_t from = 0;
     if (!req->page_token().empty()) {
       std::size_t used = 0;

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -141,12 +142,13 @@ class StrictJsonCheck final : public nlohmann::json_sax<nlohmann::json> {
     Frame& parent = stack_.back();
     Frame list;
     list.is_array = true;
-    if (!parent.is_array) {
-      list.field = parent.field;
-      list.path = parent.value_path;
-    } else {
-      list.path = parent.path + "[" + std::to_string(parent.next_index++) + "]";
+    if (parent.is_array) {
+      // No field of a study is a list of lists; protobuf's parser would flatten one.
+      const std::string path = parent.path + "[" + std::to_string(parent.next_index) + "]";
+      return fail(path, path + " is a list inside a list (each entry must be a single value)");
     }
+    list.field = parent.field;
+    list.path = parent.value_path;
     stack_.push_back(std::move(list));
     return true;
   }
@@ -211,9 +213,101 @@ class StrictJsonCheck final : public nlohmann::json_sax<nlohmann::json> {
   std::vector<Frame> stack_;
 };
 
+// The bounds of study_json_limits.hpp, checked in one pass over the text before any parser
+// runs, in constant memory: the parsers' memory then stays proportional to the text (a parser's
+// memory may grow with the square of the depth: a path per level).
+void check_bounds(std::string_view json) {
+  if (json.size() > kMaxStudyJsonBytes)
+    throw StudyError("", "invalid study JSON: " + std::to_string(json.size()) +
+                             " bytes, more than the limit of " +
+                             std::to_string(kMaxStudyJsonBytes));
+  // Entries counted per open list (objects need no count: a key appears once, checked later).
+  std::array<std::size_t, kMaxStudyJsonDepth + 1> entries{};
+  std::array<bool, kMaxStudyJsonDepth + 1> is_list{};
+  std::size_t depth = 0;
+  bool in_string = false, escaped = false;
+  for (std::size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    switch (c) {
+      case '"':
+        in_string = true;
+        break;
+      case '[':
+      case '{':
+        if (depth == kMaxStudyJsonDepth)
+          throw StudyError("", "invalid study JSON: nested deeper than the limit of " +
+                                   std::to_string(kMaxStudyJsonDepth) + " levels (at byte " +
+                                   std::to_string(i) + ")");
+        ++depth;
+        is_list[depth] = c == '[';
+        entries[depth] = 1;
+        break;
+      case ']':
+      case '}':
+        if (depth > 0) --depth;  // unbalanced text is the parsers' to report
+        break;
+      case ',':
+        if (depth > 0 && is_list[depth] && ++entries[depth] > kMaxStudyJsonListEntries)
+          throw StudyError("", "invalid study JSON: a list of more than " +
+                                   std::to_string(kMaxStudyJsonListEntries) + " entries (at byte " +
+                                   std::to_string(i) + ")");
+        break;
+      default:
+        break;
+    }
+  }
+}
+
 }  // namespace
 
+std::size_t first_invalid_utf8(std::string_view text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned char c = p[i];
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    // The length of the sequence and the range its second byte must be in (which rules out
+    // overlong forms, surrogates and code points above U+10FFFF).
+    std::size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (i + length > n || p[i + 1] < lo || p[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < length; ++k)
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return i;
+    i += length;
+  }
+  return std::string_view::npos;
+}
+
 granular::v1::Study parse_study_json(std::string_view json) {
+  check_bounds(json);
+  if (const std::size_t bad = first_invalid_utf8(json); bad != std::string_view::npos)
+    throw StudyError("", "invalid study JSON: not UTF-8 at byte " + std::to_string(bad));
   granular::v1::Study study;
   pb::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;

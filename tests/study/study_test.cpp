@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <set>
@@ -884,6 +885,100 @@ TEST(StudyValidation, SolverMethodIsNlgsOrAnderson) {
   // Unset: the Anderson-accelerated solve.
   EXPECT_EQ(expand_runs(parse_study_json(R"({"case": "B", "sizeSpans": [0.3]})"))[0].solver_method,
             ContactSolver::Anderson);
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+std::size_t peak_rss_kb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.starts_with("VmHWM:")) return std::stoul(line.substr(6));
+  return 0;
+}
+
+// Text beyond the bounds is refused before any parser runs, naming the bound, and the memory
+// a deep text takes stays small (a path per nesting level once took 24 GB at depth 400 000).
+TEST(StudyJson, TextBeyondTheBoundsIsRefusedNamingTheBound) {
+  auto nested = [](std::size_t depth) {
+    std::string text = R"({"case":"A","sizeSpans":)";
+    text.append(depth, '[');
+    text.append(depth, ']');
+    text += "}";
+    return text;
+  };
+  const std::size_t before = peak_rss_kb();
+  StudyError e = refusal([&] { parse_study_json(nested(400000)); });
+  EXPECT_EQ(e.field, "");
+  EXPECT_NE(std::string(e.what()).find("nested deeper than the limit of 32 levels"),
+            std::string::npos)
+      << e.what();
+  EXPECT_LT(peak_rss_kb(), before + 64 * 1024) << "peak memory grew by more than 64 MB";
+  // At the bound the text reaches the parsers (and is refused for what it is).
+  e = refusal([&] { parse_study_json(nested(kMaxStudyJsonDepth - 1)); });
+  EXPECT_EQ(std::string(e.what()).find("limit"), std::string::npos) << e.what();
+  // Brackets inside strings do not count.
+  const Study named = parse_study_json(R"({"case":"A","sizeSpans":[0.1],"name":")" +
+                                       std::string(100, '[') + R"("})");
+  EXPECT_EQ(named.name(), std::string(100, '['));
+
+  std::string big = R"({"case":"A","sizeSpans":[0.1],"description":")";
+  big.append(kMaxStudyJsonBytes, 'x');
+  big += "\"}";
+  e = refusal([&] { parse_study_json(big); });
+  EXPECT_NE(std::string(e.what()).find("more than the limit of 4194304"), std::string::npos)
+      << e.what();
+
+  std::string list = R"({"case":"A","sizeSpans":[0)";
+  for (std::size_t i = 0; i < kMaxStudyJsonListEntries; ++i)
+    list += ",0";
+  list += "]}";
+  e = refusal([&] { parse_study_json(list); });
+  EXPECT_NE(std::string(e.what()).find("a list of more than 100000 entries"), std::string::npos)
+      << e.what();
+}
+
+// No field is a list of lists: protobuf's parser flattened one ([[]] read as no size spans).
+TEST(StudyJson, AListInsideAListIsRefused) {
+  for (const char* json :
+       {R"({"case":"A","sizeSpans":[[]]})", R"({"case":"A","sizeSpans":[[0.1]]})",
+        R"({"case":"A","sizeSpans":[0.1,[0.2]]})", R"({"customLambda":[[{"u":0,"lambda":1}]]})"}) {
+    SCOPED_TRACE(json);
+    const StudyError e = refusal([&] { parse_study_json(json); });
+    EXPECT_NE(std::string(e.what()).find("list inside a list"), std::string::npos) << e.what();
+    EXPECT_NE(e.field.find("["), std::string::npos) << e.field;
+  }
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+TEST(StudyJson, TextThatIsNotUtf8IsRefusedNamingTheByte) {
+  EXPECT_EQ(first_invalid_utf8("plain ascii"), std::string_view::npos);
+  EXPECT_EQ(first_invalid_utf8("\u03bd \u00b1 \U0001F600"), std::string_view::npos);
+  const std::vector<std::pair<std::string, std::size_t>> bad = {
+      {"ab\xff", 2},            // never in UTF-8
+      {"a\xc0\xaf", 1},         // overlong "/"
+      {"\xe0\x80\xaf", 0},      // overlong, three bytes
+      {"x\xed\xa0\x80", 1},     // a surrogate, U+D800
+      {"\xf4\x90\x80\x80", 0},  // above U+10FFFF
+      {"ok \xce", 3},           // cut short
+      {"\xce\x41", 0},          // continuation missing
+  };
+  for (const auto& [text, at] : bad) {
+    EXPECT_EQ(first_invalid_utf8(text), at) << text;
+  }
+  const StudyError e =
+      refusal([] { parse_study_json("{\"case\":\"A\",\"sizeSpans\":[0.1],\"name\":\"a\xff\"}"); });
+  EXPECT_EQ(e.field, "");
+  EXPECT_NE(std::string(e.what()).find("not UTF-8 at byte 39"), std::string::npos) << e.what();
 }
 
 }  // namespace
