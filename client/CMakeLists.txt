@@ -12,7 +12,7 @@ add_library(granular_client_lib STATIC
 )
 target_include_directories(granular_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_client_lib
-  PUBLIC granular_study granular_service_proto gRPC::grpc++ CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC granular_study granular_service_proto granular_access gRPC::grpc++ CLI11::CLI11 nlohmann_json::nlohmann_json
          spdlog::spdlog
 )
 target_compile_options(granular_client_lib PRIVATE ${GRANULAR_WARNINGS})

@@ -42,12 +42,13 @@ std::string resolve_address(const std::optional<std::string>& flag, const char* 
   return address;
 }
 
-Connection::Connection(std::string address, std::chrono::milliseconds unary_timeout)
+Connection::Connection(std::string address, std::chrono::milliseconds unary_timeout,
+                       const access::ClientSecurity& security)
     : address_(std::move(address)), unary_timeout_(unary_timeout) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(kMaxReceiveBytes);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, kMaxReconnectBackoffMs);
-  channel_ = grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args);
+  channel_ = access::make_channel(address_, security, args);
   stub_ = granular::v1::StudyService::NewStub(channel_);
 }
 

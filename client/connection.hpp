@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "access/channel.hpp"
 #include "granular/v1/service.grpc.pb.h"
 
 namespace granular::client {
@@ -26,7 +27,9 @@ class Connection {
  public:
   // Creates the channel lazily: nothing is dialled until the first call, so a bad address is
   // reported by that call as UNAVAILABLE, with the address (rpc_error.hpp).
-  Connection(std::string address, std::chrono::milliseconds unary_timeout);
+  // `security`: TLS and the token (access/channel.hpp); none by default.
+  Connection(std::string address, std::chrono::milliseconds unary_timeout,
+             const access::ClientSecurity& security = {});
 
   const std::string& address() const { return address_; }
   std::chrono::milliseconds unary_timeout() const { return unary_timeout_; }

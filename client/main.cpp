@@ -42,6 +42,14 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", timeout_s, "Seconds to wait for each call's answer (default 30)")
       ->check(CLI::Range(0.001, 1e6));
 
+  std::string token_file, tls_ca;
+  app.add_option("--token-file", token_file,
+                 "File holding the token (default: $GRANULAR_TOKEN_FILE, or the token in "
+                 "$GRANULAR_TOKEN)");
+  app.add_option("--tls-ca", tls_ca,
+                 "CA certificate (PEM) to check the server's TLS certificate (default: "
+                 "$GRANULAR_TLS_CA); without one the channel is plaintext");
+
   Commands commands;
   register_study_commands(app, commands);
   register_watch_command(app, commands);
@@ -58,7 +66,14 @@ int main(int argc, char** argv) {
   std::string address;
   try {
     address = resolve_address(server, std::getenv(kServerEnv));
-    Connection connection(address, std::chrono::milliseconds(std::llround(timeout_s * 1000.0)));
+    granular::access::ClientSecurity security;
+    try {
+      security = granular::access::client_security(token_file, tls_ca);
+    } catch (const std::runtime_error& e) {
+      throw ClientError(kExitBadRequest, e.what());
+    }
+    Connection connection(address, std::chrono::milliseconds(std::llround(timeout_s * 1000.0)),
+                          security);
     for (const Command& command : commands)
       if (command.app->parsed()) return command.run(connection, std::cout, std::cerr);
     return kExitFailure;  // unreachable: require_subcommand(1)

@@ -45,6 +45,9 @@ int exit_code_for(grpc::StatusCode code) {
       return kExitBadRequest;
     case grpc::StatusCode::UNAVAILABLE:
       return kExitUnavailable;
+    case grpc::StatusCode::UNAUTHENTICATED:
+    case grpc::StatusCode::PERMISSION_DENIED:
+      return kExitDenied;
     default:
       return kExitFailure;
   }
@@ -85,6 +88,11 @@ std::string render_status(const grpc::Status& status, std::string_view address) 
   if (status.error_code() == grpc::StatusCode::UNAVAILABLE)
     out << "  cannot reach the server at " << address << " (set with --server or "
         << "GRANULAR_SERVER)\n";
+  else if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED)
+    out << "  the server at " << address << " needs a token: --token-file FILE, or "
+        << "GRANULAR_TOKEN_FILE or GRANULAR_TOKEN\n";
+  else if (status.error_code() == grpc::StatusCode::PERMISSION_DENIED)
+    out << "  this token's role may not do that (docs/service.md, \"Security\")\n";
   else if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED)
     out << "  no answer from " << address << " in time (raise --timeout)\n";
   return out.str();

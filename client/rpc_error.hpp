@@ -19,6 +19,7 @@ namespace granular::client {
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadRequest = 2;
 inline constexpr int kExitUnavailable = 3;
+inline constexpr int kExitDenied = 4;  // UNAUTHENTICATED, PERMISSION_DENIED
 
 // An error found by the client itself (a file that cannot be read, an id of the wrong kind),
 // with the exit code it gives. Shown as "error: <what>".

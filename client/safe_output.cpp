@@ -39,7 +39,9 @@ void ControlFreeBuf::put(unsigned char c) {
     pending_c2_ = true;
     return;
   }
-  if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F) {
+  // C0 but tab and newline, DEL, and a lone byte of the C1 range (not UTF-8, but a terminal
+  // in 8-bit mode reads 0x9B as a control sequence).
+  if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F || (c >= 0x80 && c <= 0x9F)) {
     const char text[] = {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
     destination_->sputn(text, sizeof text);
     return;

@@ -14,6 +14,7 @@ packages=(
   protobuf-compiler libprotobuf-dev   # proto/: study messages, their JSON form
   libgrpc++-dev protobuf-compiler-grpc  # the gRPC service (server/, worker/, client/)
   libssl-dev             # SHA-256 of canonical run parameters (OpenSSL's libcrypto)
+  openssl                # tests: a throw-away TLS certificate for the secure-service test
   libsqlite3-dev         # db/: the server's embedded study queue and results
   libhdf5-dev hdf5-tools # archive/: run archives (HDF5 1.10); h5dump checks them in tests
   libtinyxml2-dev        # tests: the SVG pictures are parsed as XML

@@ -40,7 +40,7 @@ inline constexpr int kMaxMemory = 50;  // Settings::validate's bound on anderson
 // the members of a team (each touches its own rows' entries only). Kept between steps, so a
 // step allocates nothing once sizes settle.
 struct Vectors {
-  std::vector<double> x;          // the iterate the sweeps start from
+  std::vector<double> x;           // the iterate the sweeps start from
   std::vector<double> g[2], f[2];  // G(x) and G(x) - x, this iteration's and the previous one's
   std::vector<double> dG, dF;      // m columns of differences of g and f (a ring)
   std::size_t dim = 0;
@@ -144,8 +144,9 @@ NlgsResult iterate(Team& team, Vectors& v, const Settings& settings) {
     const Pass pass{cur, have_prev ? std::min(stored + 1, m) : 0, next, m};
     const int n_sums = 1 + 2 * m;
     std::fill(sums.begin(), sums.begin() + n_sums, 0.0);
-    team.own_rows(
-        [&](std::size_t lo, std::size_t hi) { measure(team.rows(), lo, hi, v, pass, sums.data()); });
+    team.own_rows([&](std::size_t lo, std::size_t hi) {
+      measure(team.rows(), lo, hi, v, pass, sums.data());
+    });
     team.sum(sums.data(), n_sums);
     const double f_norm = sums[0];
     const double* dots = sums.data() + 1;

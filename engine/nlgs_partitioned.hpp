@@ -54,11 +54,12 @@ class PartitionedNlgs {
   int threads() const { return team_.size(); }
 
   // Solves like solve_nlgs, or like solve_nlgs_anderson when settings.solver is Anderson (the
-  // same iteration, anderson_iteration.hpp, over these sweeps). `body_x` is each body's x (wrapped into the period when there is
-  // one); `body_kind` is kBodySpread for a body that spans the box and 0 otherwise (a body with
-  // no free axis is recognised by its inverse masses); `row_x` is the x of each contact point.
-  // period_length 0 means a box without periodic boundary (the strips then span the bodies' x
-  // range). Throws std::invalid_argument for spans of the wrong sizes or another body_kind.
+  // same iteration, anderson_iteration.hpp, over these sweeps). `body_x` is each body's x (wrapped
+  // into the period when there is one); `body_kind` is kBodySpread for a body that spans the box
+  // and 0 otherwise (a body with no free axis is recognised by its inverse masses); `row_x` is the
+  // x of each contact point. period_length 0 means a box without periodic boundary (the strips then
+  // span the bodies' x range). Throws std::invalid_argument for spans of the wrong sizes or another
+  // body_kind.
   NlgsResult solve(std::span<SolverBody> bodies, std::span<SolverRow> rows,
                    std::span<const double> body_x, std::span<const std::uint8_t> body_kind,
                    std::span<const double> row_x, double period_origin, double period_length,
@@ -89,7 +90,7 @@ class PartitionedNlgs {
   std::vector<SolverBody> work_bodies_;
   std::vector<SolverRow> work_rows_;
   std::vector<nlgs_detail::CheckSums> partial_;
-  std::vector<double> partial_sums_;    // the Anderson iteration's sums, per member
+  std::vector<double> partial_sums_;   // the Anderson iteration's sums, per member
   anderson_detail::Vectors anderson_;  // the Anderson iteration's vectors, in work_rows_ order
 };
 

@@ -1,6 +1,7 @@
 # The study server `granular-server`: StudyService and WorkerService over the store (db/), the
 # artifact files, the archives (archive/), the analysis (analysis/) and its pictures (picture/).
 add_library(granular_server_lib STATIC
+  access_check.cpp
   artifact_store.cpp
   frame_queries.cpp
   progress_board.cpp
@@ -11,7 +12,7 @@ add_library(granular_server_lib STATIC
 )
 target_include_directories(granular_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_server_lib PUBLIC
-  granular_study granular_db granular_archive granular_picture
+  granular_study granular_db granular_archive granular_picture granular_access
   gRPC::grpc++ nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(granular_server_lib PRIVATE ${GRANULAR_WARNINGS})
 

@@ -17,7 +17,10 @@
 #include <fstream>
 #include <thread>
 
+#include "access/server_security.hpp"
+#include "access/tokens.hpp"
 #include "db/store.hpp"
+#include "server/access_check.hpp"
 #include "server/artifact_store.hpp"
 #include "server/clock.hpp"
 #include "server/progress_board.hpp"
@@ -43,9 +46,24 @@ struct Args {
   double lease_seconds = 30.0;
   double heartbeat_seconds = 5.0;
   int max_attempts = 3;
+  std::string tls_cert, tls_key, tokens;
+  bool insecure = false;
 };
 
 int serve(const Args& a) {
+  // Who may call (access/): tokens from the file, TLS from the certificate and key; checked
+  // before the store is opened, so a server that refuses to start changes nothing.
+  const access::TokenTable tokens =
+      a.tokens.empty() ? access::TokenTable() : access::TokenTable::load(a.tokens);
+  const std::shared_ptr<grpc::ServerCredentials> credentials =
+      access::server_credentials(a.tls_cert, a.tls_key);
+  const bool tls = !a.tls_cert.empty();
+  if (const std::string refusal =
+          access::refusal_to_listen(a.listen, tls, !tokens.empty(), a.insecure);
+      !refusal.empty()) {
+    spdlog::error("{}", refusal);
+    return 2;
+  }
   const fs::path data(a.data);
   fs::create_directories(data);
   db::Store store(data / "granular.db");
@@ -62,8 +80,11 @@ int serve(const Args& a) {
   if (int n = store.extend_running_leases(lease.lease.count(), server::now_ms()); n > 0)
     spdlog::info("renewed the leases of {} run(s) in flight before the restart", n);
 
+  const server::AccessCheck access_check(&tokens);
   server::StudyServiceImpl studies(store, artifacts, board, limits);
   server::WorkerServiceImpl workers(store, artifacts, board, lease);
+  studies.set_access(access_check);
+  workers.set_access(access_check);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -71,7 +92,7 @@ int serve(const Args& a) {
   // No SO_REUSEPORT: with it, gRPC binds port 0 twice (two free ports, one never reported), and
   // a second server could share a port already in use instead of failing to start.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-  builder.AddListeningPort(a.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(a.listen, credentials, &port);
   // Requests beyond this are refused by gRPC (RESOURCE_EXHAUSTED); a study's own limit is
   // smaller and named (study_json). Artifact chunks are 1 MiB.
   builder.SetMaxReceiveMessageSize(4 << 20);
@@ -83,6 +104,9 @@ int serve(const Args& a) {
     return 1;
   }
   const std::string host = a.listen.substr(0, a.listen.rfind(':'));
+  spdlog::info("security: {}, {}", tls ? "TLS" : "no TLS",
+               tokens.empty() ? std::string("no tokens (every call allowed)")
+                              : std::to_string(tokens.size()) + " token(s) from " + a.tokens);
   spdlog::info("granular-server {} listening on {}:{}, data in {}", GRANULAR_VERSION, host, port,
                data.string());
   if (!a.port_file.empty()) {
@@ -134,6 +158,16 @@ int main(int argc, char** argv) {
   app.add_option("--max-attempts", a.max_attempts, "Attempts of a run before it is failed")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
+  app.add_option("--tls-cert", a.tls_cert, "TLS certificate chain (PEM); with --tls-key")
+      ->envname("GRANULAR_TLS_CERT");
+  app.add_option("--tls-key", a.tls_key, "TLS private key (PEM)")->envname("GRANULAR_TLS_KEY");
+  app.add_option("--tokens", a.tokens,
+                 "Token file: lines \"ROLE TOKEN\", roles reader, submitter, worker; every call "
+                 "then needs a token")
+      ->envname("GRANULAR_TOKENS");
+  app.add_flag("--insecure", a.insecure,
+               "Listen beyond loopback without TLS or tokens (anyone reaching the port may "
+               "submit, run and read everything)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

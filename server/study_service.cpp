@@ -91,8 +91,12 @@ std::vector<db::RunRecord> StudyServiceImpl::all_runs(const std::string& study_i
   }
 }
 
-grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext*, const v1::SubmitStudyRequest* req,
+grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext* ctx,
+                                           const v1::SubmitStudyRequest* req,
                                            v1::SubmitStudyResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Submitter, "SubmitStudy");
+      !denied.ok())
+    return denied;
   try {
     if (req->request_id().size() > limits_.max_request_id_bytes)
       return invalid_argument(
@@ -148,8 +152,10 @@ grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext*, const v1::Submi
   }
 }
 
-grpc::Status StudyServiceImpl::GetStudy(grpc::ServerContext*, const v1::GetStudyRequest* req,
+grpc::Status StudyServiceImpl::GetStudy(grpc::ServerContext* ctx, const v1::GetStudyRequest* req,
                                         v1::StudyRecord* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "GetStudy"); !denied.ok())
+    return denied;
   try {
     const auto study = store_.get_study(req->id());
     if (!study) return not_found("study", req->id());
@@ -160,8 +166,12 @@ grpc::Status StudyServiceImpl::GetStudy(grpc::ServerContext*, const v1::GetStudy
   }
 }
 
-grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*, const v1::ListStudiesRequest* req,
+grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext* ctx,
+                                           const v1::ListStudiesRequest* req,
                                            v1::ListStudiesResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "ListStudies");
+      !denied.ok())
+    return denied;
   try {
     db::ListQuery q;
     q.page_size = page_size(req->page_size(), 50, 1000, "page_size");
@@ -184,8 +194,12 @@ grpc::Status StudyServiceImpl::ListStudies(grpc::ServerContext*, const v1::ListS
   }
 }
 
-grpc::Status StudyServiceImpl::CancelStudy(grpc::ServerContext*, const v1::CancelStudyRequest* req,
+grpc::Status StudyServiceImpl::CancelStudy(grpc::ServerContext* ctx,
+                                           const v1::CancelStudyRequest* req,
                                            v1::StudyRecord* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Submitter, "CancelStudy");
+      !denied.ok())
+    return denied;
   try {
     if (!store_.get_study(req->id())) return not_found("study", req->id());
     const int now_cancelled = store_.cancel_study(req->id(), now_ms());
@@ -198,8 +212,10 @@ grpc::Status StudyServiceImpl::CancelStudy(grpc::ServerContext*, const v1::Cance
   }
 }
 
-grpc::Status StudyServiceImpl::GetRun(grpc::ServerContext*, const v1::GetRunRequest* req,
+grpc::Status StudyServiceImpl::GetRun(grpc::ServerContext* ctx, const v1::GetRunRequest* req,
                                       v1::RunRecord* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "GetRun"); !denied.ok())
+    return denied;
   try {
     const auto run = store_.get_run(req->id());
     if (!run) return not_found("run", req->id());
@@ -213,8 +229,10 @@ grpc::Status StudyServiceImpl::GetRun(grpc::ServerContext*, const v1::GetRunRequ
   }
 }
 
-grpc::Status StudyServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRunsRequest* req,
+grpc::Status StudyServiceImpl::ListRuns(grpc::ServerContext* ctx, const v1::ListRunsRequest* req,
                                         v1::ListRunsResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "ListRuns"); !denied.ok())
+    return denied;
   try {
     const auto study = store_.get_study(req->study_id());
     if (!study) return not_found("study", req->study_id());
@@ -266,6 +284,8 @@ v1::StudyEvent StudyServiceImpl::study_event(const std::string& id) {
 grpc::Status StudyServiceImpl::WatchStudy(grpc::ServerContext* ctx,
                                           const v1::WatchStudyRequest* req,
                                           grpc::ServerWriter<v1::StudyEvent>* writer) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "WatchStudy"); !denied.ok())
+    return denied;
   try {
     if (!store_.get_study(req->id())) return not_found("study", req->id());
     std::uint64_t seen = board_.version();
@@ -290,8 +310,11 @@ grpc::Status StudyServiceImpl::WatchStudy(grpc::ServerContext* ctx,
   }
 }
 
-grpc::Status StudyServiceImpl::GetResults(grpc::ServerContext*, const v1::GetResultsRequest* req,
+grpc::Status StudyServiceImpl::GetResults(grpc::ServerContext* ctx,
+                                          const v1::GetResultsRequest* req,
                                           v1::GetResultsResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "GetResults"); !denied.ok())
+    return denied;
   try {
     const auto study = store_.get_study(req->study_id());
     if (!study) return not_found("study", req->study_id());
@@ -309,8 +332,10 @@ grpc::Status StudyServiceImpl::GetResults(grpc::ServerContext*, const v1::GetRes
   }
 }
 
-grpc::Status StudyServiceImpl::GetSeries(grpc::ServerContext*, const v1::GetSeriesRequest* req,
+grpc::Status StudyServiceImpl::GetSeries(grpc::ServerContext* ctx, const v1::GetSeriesRequest* req,
                                          v1::GetSeriesResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "GetSeries"); !denied.ok())
+    return denied;
   try {
     // The request's own fields first, then the store.
     const int size = page_size(req->page_size(), 1000, 100000, "page_size");
@@ -341,8 +366,11 @@ grpc::Status StudyServiceImpl::GetSeries(grpc::ServerContext*, const v1::GetSeri
   }
 }
 
-grpc::Status StudyServiceImpl::QueryFrame(grpc::ServerContext*, const v1::QueryFrameRequest* req,
+grpc::Status StudyServiceImpl::QueryFrame(grpc::ServerContext* ctx,
+                                          const v1::QueryFrameRequest* req,
                                           v1::QueryFrameResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "QueryFrame"); !denied.ok())
+    return denied;
   try {
     const auto run = store_.get_run(req->run_id());
     if (!run) return not_found("run", req->run_id());
@@ -354,8 +382,11 @@ grpc::Status StudyServiceImpl::QueryFrame(grpc::ServerContext*, const v1::QueryF
   }
 }
 
-grpc::Status StudyServiceImpl::GetPicture(grpc::ServerContext*, const v1::GetPictureRequest* req,
+grpc::Status StudyServiceImpl::GetPicture(grpc::ServerContext* ctx,
+                                          const v1::GetPictureRequest* req,
                                           v1::GetPictureResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Reader, "GetPicture"); !denied.ok())
+    return denied;
   try {
     const auto run = store_.get_run(req->run_id());
     if (!run) return not_found("run", req->run_id());

@@ -6,6 +6,7 @@
 
 #include "db/store.hpp"
 #include "granular/v1/service.grpc.pb.h"
+#include "server/access_check.hpp"
 #include "server/artifact_store.hpp"
 #include "server/progress_board.hpp"
 
@@ -44,12 +45,16 @@ class StudyServiceImpl final : public v1::StudyService::Service {
   grpc::Status GetPicture(grpc::ServerContext*, const v1::GetPictureRequest*,
                           v1::GetPictureResponse*) override;
 
+  // Who may call what (server/access_check.hpp); every call is allowed until this is set.
+  void set_access(const AccessCheck& access) { access_ = &access; }
+
  private:
   v1::StudyRecord study_record(const std::string& id);
   v1::StudyEvent study_event(const std::string& id);
   std::vector<db::RunRecord> all_runs(const std::string& study_id);
 
   db::Store& store_;
+  const AccessCheck* access_ = &kOpenAccess;
   const ArtifactStore& artifacts_;
   ProgressBoard& board_;
   ServiceLimits limits_;

@@ -38,9 +38,12 @@ grpc::Status WorkerServiceImpl::check_lease(const std::string& run_id,
   return grpc::Status::OK;
 }
 
-grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext*,
+grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
                                                const v1::RegisterWorkerRequest* req,
                                                v1::RegisterWorkerResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Worker, "RegisterWorker");
+      !denied.ok())
+    return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     store_.register_worker(req->worker_id(), req->host(), req->slots(), now_ms());
@@ -54,8 +57,10 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext*,
   }
 }
 
-grpc::Status WorkerServiceImpl::ClaimRun(grpc::ServerContext*, const v1::ClaimRunRequest* req,
+grpc::Status WorkerServiceImpl::ClaimRun(grpc::ServerContext* ctx, const v1::ClaimRunRequest* req,
                                          v1::ClaimRunResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Worker, "ClaimRun"); !denied.ok())
+    return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     const auto lease = store_.claim_run(req->worker_id(), lease_.lease.count(), now_ms());
@@ -113,8 +118,10 @@ v1::HeartbeatResponse WorkerServiceImpl::beat(const std::string& run_id,
   return out;
 }
 
-grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext*, const v1::HeartbeatRequest* req,
+grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx, const v1::HeartbeatRequest* req,
                                           v1::HeartbeatResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Worker, "Heartbeat"); !denied.ok())
+    return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
@@ -125,9 +132,12 @@ grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext*, const v1::Heartb
   }
 }
 
-grpc::Status WorkerServiceImpl::ReportMetrics(grpc::ServerContext*,
+grpc::Status WorkerServiceImpl::ReportMetrics(grpc::ServerContext* ctx,
                                               const v1::ReportMetricsRequest* req,
                                               v1::HeartbeatResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Worker, "ReportMetrics");
+      !denied.ok())
+    return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
@@ -150,9 +160,12 @@ grpc::Status WorkerServiceImpl::ReportMetrics(grpc::ServerContext*,
   }
 }
 
-grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext*,
+grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext* ctx,
                                                grpc::ServerReader<v1::ArtifactChunk>* reader,
                                                v1::UploadArtifactResponse* resp) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Worker, "UploadArtifact");
+      !denied.ok())
+    return denied;
   try {
     v1::ArtifactChunk chunk;
     if (!reader->Read(&chunk) || !chunk.has_header())
@@ -200,9 +213,14 @@ grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext*,
   }
 }
 
-grpc::Status WorkerServiceImpl::DownloadArtifact(grpc::ServerContext*,
+grpc::Status WorkerServiceImpl::DownloadArtifact(grpc::ServerContext* ctx,
                                                  const v1::DownloadArtifactRequest* req,
                                                  grpc::ServerWriter<v1::ArtifactChunk>* writer) {
+  // Archives are read by readers and by workers (a resumed run downloads its checkpoint).
+  if (grpc::Status denied = access_->require_any(ctx, {access::Role::Reader, access::Role::Worker},
+                                                 "DownloadArtifact");
+      !denied.ok())
+    return denied;
   try {
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
     const auto artifact = store_.get_artifact(req->run_id(), req->kind());
@@ -232,8 +250,12 @@ grpc::Status WorkerServiceImpl::DownloadArtifact(grpc::ServerContext*,
   }
 }
 
-grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext*, const v1::CompleteRunRequest* req,
+grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext* ctx,
+                                            const v1::CompleteRunRequest* req,
                                             v1::CompleteRunResponse*) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Worker, "CompleteRun");
+      !denied.ok())
+    return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
@@ -248,8 +270,10 @@ grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext*, const v1::Comp
   }
 }
 
-grpc::Status WorkerServiceImpl::FailRun(grpc::ServerContext*, const v1::FailRunRequest* req,
+grpc::Status WorkerServiceImpl::FailRun(grpc::ServerContext* ctx, const v1::FailRunRequest* req,
                                         v1::CompleteRunResponse*) {
+  if (grpc::Status denied = access_->require(ctx, access::Role::Worker, "FailRun"); !denied.ok())
+    return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());

@@ -9,6 +9,7 @@
 
 #include "db/store.hpp"
 #include "granular/v1/service.grpc.pb.h"
+#include "server/access_check.hpp"
 #include "server/artifact_store.hpp"
 #include "server/progress_board.hpp"
 
@@ -41,6 +42,9 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
   grpc::Status FailRun(grpc::ServerContext*, const v1::FailRunRequest*,
                        v1::CompleteRunResponse*) override;
 
+  // Who may call what (server/access_check.hpp); every call is allowed until this is set.
+  void set_access(const AccessCheck& access) { access_ = &access; }
+
  private:
   // The run exists, is RUNNING and is leased to this worker; else the status to return.
   grpc::Status check_lease(const std::string& run_id, const std::string& worker_id);
@@ -48,6 +52,7 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
                              const v1::RunProgress& progress);
 
   db::Store& store_;
+  const AccessCheck* access_ = &kOpenAccess;
   ArtifactStore& artifacts_;
   ProgressBoard& board_;
   LeaseSettings lease_;

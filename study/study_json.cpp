@@ -241,6 +241,13 @@ void check_bounds(std::string_view json) {
       case '"':
         in_string = true;
         break;
+      case '\'':
+      case '/':
+        // Not JSON (protobuf's parser takes single-quoted strings, and a quote inside either
+        // would hide the brackets after it from this scan): refused here, before any parser.
+        throw StudyError("", std::string("invalid study JSON: ") +
+                                 (c == '/' ? "a comment" : "a single quote") + " at byte " +
+                                 std::to_string(i) + " (JSON has neither)");
       case '[':
       case '{':
         if (depth == kMaxStudyJsonDepth)

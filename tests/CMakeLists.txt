@@ -27,6 +27,7 @@ target_compile_definitions(protocol_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_
 granular_unit_tests(study granular_study)
 granular_unit_tests(db granular_db)
 granular_unit_tests(archive granular_archive granular_protocol)
+granular_unit_tests(access granular_access)
 granular_unit_tests(client granular_client_lib)
 # The server's and the worker's libraries in process (tests/support/in_process_server.hpp).
 granular_unit_tests(server granular_server_lib)
@@ -73,7 +74,7 @@ endif()
 add_library(granular_integration_support STATIC integration/support/harness.cpp)
 target_include_directories(granular_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_integration_support
-  PUBLIC granular_study gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
+  PUBLIC granular_study granular_access gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
   PRIVATE SQLite::SQLite3)
 target_compile_definitions(granular_integration_support PUBLIC
   GRANULAR_SERVER_BIN="$<TARGET_FILE:granular-server>"

@@ -3,7 +3,7 @@
 add_library(granular_worker_lib STATIC leased_run.cpp run_driver.cpp run_report.cpp server_link.cpp)
 target_include_directories(granular_worker_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_worker_lib PUBLIC
-  granular_study granular_archive gRPC::grpc++
+  granular_study granular_archive granular_access gRPC::grpc++
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(granular_worker_lib PRIVATE ${GRANULAR_WARNINGS})
 

@@ -38,6 +38,7 @@ struct ServeArgs {
   std::string id;
   double poll_seconds = 1.0;
   double exit_when_idle = 0.0;
+  std::string token_file, tls_ca;
 };
 
 std::string host_name() {
@@ -70,7 +71,14 @@ int serve(const ServeArgs& args) {
                                           : fs::path(args.work);
   fs::create_directories(work);
 
-  ServerLink link(args.server, id, g_stop);
+  access::ClientSecurity security;
+  try {
+    security = access::client_security(args.token_file, args.tls_ca);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  ServerLink link(args.server, id, g_stop, security);
   v1::RegisterWorkerResponse reg;
   try {
     reg = link.register_worker(args.slots, host_name());
@@ -144,6 +152,12 @@ void register_serve_command(CLI::App& app) {
   args->server = env && *env ? env : "127.0.0.1:50051";
   cmd->add_option("--server", args->server, "Server address HOST:PORT (env GRANULAR_SERVER)")
       ->capture_default_str();
+  cmd->add_option("--token-file", args->token_file,
+                  "File holding this worker's token (env GRANULAR_TOKEN_FILE, or the token in "
+                  "GRANULAR_TOKEN)");
+  cmd->add_option("--tls-ca", args->tls_ca,
+                  "CA certificate (PEM) to check the server's TLS certificate (env "
+                  "GRANULAR_TLS_CA); without it the channel is plaintext");
   cmd->add_option("--slots", args->slots, "Runs at a time (each on --threads cores)")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();

@@ -43,7 +43,7 @@ RpcError::RpcError(const std::string& call, const grpc::Status& status)
       code(status.error_code()) {}
 
 ServerLink::ServerLink(const std::string& address, std::string worker_id,
-                       const std::atomic<bool>& stop)
+                       const std::atomic<bool>& stop, const access::ClientSecurity& security)
     : address_(address), worker_id_(std::move(worker_id)), stop_(stop) {
   grpc::ChannelArguments args;
   // Artifacts travel in 1 MiB chunks; leave room for the framing.
@@ -57,7 +57,7 @@ ServerLink::ServerLink(const std::string& address, std::string worker_id,
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 250);
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 250);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
-  channel_ = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  channel_ = access::make_channel(address, security, args);
   stub_ = v1::WorkerService::NewStub(channel_);
 }
 

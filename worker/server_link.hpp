@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "access/channel.hpp"
 #include "granular/v1/service.grpc.pb.h"
 
 namespace granular {
@@ -42,7 +43,9 @@ class Stopping : public std::runtime_error {
 class ServerLink {
  public:
   // `stop` is polled between retries; the link never owns it.
-  ServerLink(const std::string& address, std::string worker_id, const std::atomic<bool>& stop);
+  // `security`: TLS and the worker token (access/channel.hpp); none by default.
+  ServerLink(const std::string& address, std::string worker_id, const std::atomic<bool>& stop,
+             const access::ClientSecurity& security = {});
 
   const std::string& worker_id() const { return worker_id_; }
   const std::string& address() const { return address_; }

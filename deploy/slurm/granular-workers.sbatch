@@ -7,6 +7,12 @@
 # queued for GRANULAR_IDLE_SECONDS (default 600), so idle allocations are given back. When
 # Slurm ends the job (time limit, scancel) it sends SIGTERM first (--signal below): the worker
 # checkpoints its runs and hands them back, and another worker resumes them.
+#
+# Against a server with TLS and tokens (docs/service.md, "Security"), export before sbatch (Slurm
+# passes the environment on) the CA and a file holding a worker token, readable by you alone:
+#
+#   GRANULAR_TLS_CA=$HOME/.granular/ca.crt GRANULAR_TOKEN_FILE=$HOME/.granular/worker.token \
+#   GRANULAR_SERVER=login01:50051 sbatch --array=0-15 deploy/slurm/granular-workers.sbatch
 #SBATCH --job-name=granular-worker
 #SBATCH --cpus-per-task=4
 #SBATCH --mem-per-cpu=2G

@@ -30,13 +30,14 @@ const std::map<std::string, std::set<std::string>>& allowed() {
       {"study", {"study", "protocol", "granular"}},
       {"db", {"db"}},
       {"archive", {"archive", "protocol", "analysis", "geometry"}},
+      {"access", {"access"}},
       {"server",
-       {"server", "db", "archive", "study", "protocol", "analysis", "picture", "geometry",
+       {"server", "access", "db", "archive", "study", "protocol", "analysis", "picture", "geometry",
         "granular", "google"}},
       {"worker",
-       {"worker", "study", "archive", "protocol", "engine", "analysis", "picture", "geometry",
-        "granular", "google"}},
-      {"client", {"client", "study", "granular", "google"}},
+       {"worker", "access", "study", "archive", "protocol", "engine", "analysis", "picture",
+        "geometry", "granular", "google"}},
+      {"client", {"client", "access", "study", "granular", "google"}},
       {"bench", {"bench", "protocol", "engine", "analysis", "picture", "geometry"}},
   };
   return table;

@@ -118,7 +118,8 @@ TEST(ClientRpcError, CodeNamesAndExitCodes) {
   EXPECT_EQ(status_code_name(grpc::StatusCode::UNAUTHENTICATED), "UNAUTHENTICATED");
   EXPECT_EQ(status_code_name(static_cast<grpc::StatusCode>(20)), "UNKNOWN");
   EXPECT_EQ(exit_code_for(grpc::StatusCode::OK), 0);
-  EXPECT_EQ(exit_code_for(grpc::StatusCode::PERMISSION_DENIED), 1);
+  EXPECT_EQ(exit_code_for(grpc::StatusCode::PERMISSION_DENIED), 4);
+  EXPECT_EQ(exit_code_for(grpc::StatusCode::UNAUTHENTICATED), 4);
   EXPECT_EQ(exit_code_for(grpc::StatusCode::INTERNAL), 1);
 }
 

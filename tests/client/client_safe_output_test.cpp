@@ -30,6 +30,9 @@ TEST(SafeOutput, ControlCharactersOfTheDataAreShownAsText) {
             "\\u009b31m");
   EXPECT_EQ(filtered("\xc2\xb1 \xce\xbd"), "\xc2\xb1 \xce\xbd");  // "± ν"
   EXPECT_EQ(filtered("ends in a lead byte \xc2"), "ends in a lead byte \xc2");
+  EXPECT_EQ(filtered("lone \x9b"
+                     "31m"),
+            "lone \\x9b31m");  // not UTF-8, still a CSI
 }
 
 TEST(SafeOutput, ACharacterSplitAcrossWritesIsJudgedWhole) {

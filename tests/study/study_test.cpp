@@ -187,8 +187,8 @@ TEST(StudyJson, MalformedAndUnknownRefused) {
       {"42", "", "invalid study JSON"},
       {R"({"case":"A"} trailing)", "", "Parsing terminated before end of input"},
       {R"({"case":"A" /* comment */})", "", "invalid study JSON"},
-      {R"({case:"A"})", "", "parse error"},    // unquoted key: protobuf takes it, JSON does not
-      {R"({'case':'A'})", "", "parse error"},  // single quotes, likewise
+      {R"({case:"A"})", "", "parse error"},  // unquoted key: protobuf takes it, JSON does not
+      {R"({'case':'A'})", "", "a single quote at byte 1"},  // single quotes, likewise
       {R"({"pressure":1e400})", "", "exceeds the range of double"},
       {R"({"name":"\ud800"})", "", "surrogate"},
       // Unknown fields.
@@ -932,6 +932,16 @@ TEST(StudyJson, TextBeyondTheBoundsIsRefusedNamingTheBound) {
   e = refusal([&] { parse_study_json(big); });
   EXPECT_NE(std::string(e.what()).find("more than the limit of 4194304"), std::string::npos)
       << e.what();
+
+  // A single-quoted string (protobuf takes one) must not hide the rest from the scan.
+  std::string hidden = R"({"name":'"',"sizeSpans":[0)";
+  for (std::size_t i = 0; i < 2 * kMaxStudyJsonListEntries; ++i)
+    hidden += ",0";
+  hidden += "]}";
+  e = refusal([&] { parse_study_json(hidden); });
+  EXPECT_NE(std::string(e.what()).find("a single quote at byte 8"), std::string::npos) << e.what();
+  e = refusal([&] { parse_study_json(R"({"case":"A" /* " */,"sizeSpans":[[[[[[]]]]]]})"); });
+  EXPECT_NE(std::string(e.what()).find("a comment at byte 12"), std::string::npos) << e.what();
 
   std::string list = R"({"case":"A","sizeSpans":[0)";
   for (std::size_t i = 0; i < kMaxStudyJsonListEntries; ++i)

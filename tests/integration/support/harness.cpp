@@ -166,6 +166,7 @@ void Server::start(std::chrono::milliseconds timeout) {
       std::to_string(options_.heartbeat_seconds),
       "--max-attempts",
       std::to_string(options_.max_attempts)};
+  argv.insert(argv.end(), options_.extra_args.begin(), options_.extra_args.end());
   const auto deadline = Clock::now() + timeout;
   process_ = std::make_unique<Process>("server", argv, dir_);
   int port = 0;

@@ -100,6 +100,7 @@ struct ServerOptions {
   double lease_seconds = 30.0;
   double heartbeat_seconds = 1.0;
   int max_attempts = 3;
+  std::vector<std::string> extra_args;  // more flags (--tokens, --tls-cert, ...)
 };
 
 // granular-server on 127.0.0.1, on a free port the first time (--listen 127.0.0.1:0 and
