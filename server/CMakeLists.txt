@@ -6,6 +6,7 @@ add_library(granular_server_lib STATIC
   frame_queries.cpp
   progress_board.cpp
   proto_mapping.cpp
+  result_check.cpp
   rpc_status.cpp
   study_service.cpp
   worker_service.cpp

@@ -8,6 +8,7 @@
 #include "db/errors.hpp"
 #include "server/clock.hpp"
 #include "server/proto_mapping.hpp"
+#include "server/result_check.hpp"
 #include "server/rpc_status.hpp"
 
 namespace granular::server {
@@ -259,6 +260,7 @@ grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext* ctx,
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
+    check_result(req->result());  // nothing out of range is stored, or reused by another study
     store_.complete_run(req->run_id(), req->worker_id(), from_proto(req->result()), now_ms());
     board_.forget(req->run_id());
     spdlog::info("run {} completed by {}: q/p {:.4f} +- {:.4f}, nu {:.4f}", req->run_id(),

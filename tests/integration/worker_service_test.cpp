@@ -31,6 +31,8 @@ v1::RunResult dummy_result(const std::string& run_id) {
   r.mutable_solid_fraction()->set_mean(0.8);
   r.mutable_p()->set_mean(1.0);
   r.set_rows(1);
+  r.set_compression_reached(true);  // the server checks a result (server/result_check.hpp)
+  r.set_compression_solid_fraction(0.8);
   r.set_details_json("{}");
   return r;
 }
