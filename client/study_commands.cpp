@@ -191,11 +191,16 @@ int submit_study(Connection& connection, const SubmitArgs& args, std::ostream& o
       out << "request id " << request.request_id() << " was seen before: nothing new created\n";
     out << "study " << study.id();
     if (!study.study().name().empty()) out << " \"" << study.study().name() << '"';
-    out << ": " << response.runs_size() << (response.runs_size() == 1 ? " run" : " runs") << '\n';
+    // run_count is 0 from a server that sent every run.
+    const int count = std::max(response.run_count(), response.runs_size());
+    out << ": " << count << (count == 1 ? " run" : " runs") << '\n';
     Table table({{"NAME"}, {"RUN"}, {"STATE"}, {"NOTE"}});
     for (const v1::RunRecord& run : response.runs())
       table.add_row({run.name(), run.id(), state_name(run.state()), run_note(run)});
     out << table.render();
+    if (count > response.runs_size())
+      out << "... and " << count - response.runs_size() << " more: granular show " << study.id()
+          << '\n';
   }
   out << std::flush;
   if (args.watch) return watch_study(connection, study.id(), args.watch_options, err);

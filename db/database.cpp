@@ -170,7 +170,10 @@ Database::Database(const std::filesystem::path& path, const OpenOptions& options
       throw Error("database " + path_.string() + " refused WAL journaling (journal_mode is \"" +
                   mode + "\")");
     }
-    exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON;");
+    // A page cache of 64 MiB (SQLite's default is 2 MiB): a study of 100 000 runs is one
+    // transaction of about 60 MB, and a cache smaller than that spills pages to the WAL in the
+    // middle of it (submitting took 17 s, mostly in those writes).
+    exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON; PRAGMA cache_size = -65536;");
     if (pragma_int("PRAGMA foreign_keys") != 1) {
       throw Error("this SQLite build cannot enforce foreign keys (" + path_.string() + ")");
     }

@@ -190,9 +190,23 @@ ALTER TABLE metrics ADD COLUMN unbalanced_max REAL;
 ALTER TABLE metrics ADD COLUMN capped_fraction REAL;
 )sql";
 
+// Version 3: a study's JSON text in a table of its own. Every run inserted or changed updates
+// its study's counters (the triggers of version 1), and SQLite rewrites the whole row on an
+// update: with the text in the row, submitting 100 000 runs of a 700 KB study rewrote it 100 000
+// times (70 GB of copying, minutes with the store locked).
+constexpr std::string_view kSchema3 = R"sql(
+CREATE TABLE study_texts (
+  study_id   TEXT PRIMARY KEY REFERENCES studies (id) ON DELETE CASCADE,
+  study_json TEXT NOT NULL
+) STRICT;
+INSERT INTO study_texts (study_id, study_json) SELECT id, study_json FROM studies;
+ALTER TABLE studies DROP COLUMN study_json;
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "studies, runs, metrics, results, artifacts, workers", kSchema1},
     Migration{2, "solver checks in the metrics", kSchema2},
+    Migration{3, "study texts apart from the study rows", kSchema3},
 };
 
 }  // namespace

@@ -123,7 +123,7 @@ std::optional<Lease> Store::claim_run(const std::string& worker_id, std::int64_t
     q->run();
   }
   {
-    auto q = db_.query("SELECT study_json FROM studies WHERE id = ?", lease.study_id);
+    auto q = db_.query("SELECT study_json FROM study_texts WHERE study_id = ?", lease.study_id);
     if (q->step()) lease.study_json = q->text(0);
   }
   {

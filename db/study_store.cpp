@@ -70,8 +70,10 @@ SubmitOutcome Store::submit_study(const NewStudy& study, std::int64_t now_ms) {
   if (!study.request_id.empty()) {
     std::optional<std::string> known;
     {
-      auto q =
-          db_.query("SELECT id, study_json FROM studies WHERE request_id = ?", study.request_id);
+      auto q = db_.query(
+          "SELECT s.id, t.study_json FROM studies s JOIN study_texts t "
+          "ON t.study_id = s.id WHERE s.request_id = ?",
+          study.request_id);
       if (q->step()) {
         known = q->text(0);
         if (q->text(1) != study.study_json) {
@@ -91,12 +93,13 @@ SubmitOutcome Store::submit_study(const NewStudy& study, std::int64_t now_ms) {
   }
 
   out.study_id = new_id("st");
-  db_.query(
-         "INSERT INTO studies (id, request_id, name, study_json, created_at) "
-         "VALUES (?, ?, ?, ?, ?)",
-         out.study_id,
-         study.request_id.empty() ? std::nullopt : std::optional<std::string>(study.request_id),
-         study.name, study.study_json, now_ms)
+  db_.query("INSERT INTO studies (id, request_id, name, created_at) VALUES (?, ?, ?, ?)",
+            out.study_id,
+            study.request_id.empty() ? std::nullopt : std::optional<std::string>(study.request_id),
+            study.name, now_ms)
+      ->run();
+  db_.query("INSERT INTO study_texts (study_id, study_json) VALUES (?, ?)", out.study_id,
+            study.study_json)
       ->run();
 
   for (std::size_t i = 0; i < study.runs.size(); ++i) {
@@ -151,7 +154,8 @@ SubmitOutcome Store::submit_study(const NewStudy& study, std::int64_t now_ms) {
 std::optional<StudyRecord> Store::get_study(const std::string& study_id) {
   std::lock_guard lock(mutex_);
   static const std::string sql = "SELECT " + std::string(detail::kStudyColumns) +
-                                 ", s.study_json FROM studies s WHERE s.id = ?";
+                                 ", t.study_json FROM studies s JOIN study_texts t "
+                                 "ON t.study_id = s.id WHERE s.id = ?";
   auto q = db_.query(sql, study_id);
   if (!q->step()) return std::nullopt;
   StudyRecord r{detail::read_study_summary(*q), q->text(11)};

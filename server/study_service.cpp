@@ -21,6 +21,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
+// Runs a SubmitStudy reply holds (SubmitStudyResponse.runs): the rest are ListRuns' to page.
+constexpr std::size_t kSubmitReplyRuns = 1000;
+
 // page_size as the list methods take it: 0 the default; negative or above the limit refused
 // (a client asking for more than it can get should know, not find out from a short page).
 int page_size(int requested, int fallback, int cap, const char* field) {
@@ -139,8 +142,10 @@ grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext* ctx,
     const db::SubmitOutcome out = store_.submit_study(ns, now_ms());
     *resp->mutable_study() = study_record(out.study_id);
     const double target = resp->study().study().target_strain();
-    for (const std::string& run_id : out.run_ids)
-      if (auto r = store_.get_run(run_id)) *resp->add_runs() = to_proto(*r, target);
+    // The first runs only: a reply of 100 000 runs is 5 MB, over gRPC's default limit.
+    for (std::size_t i = 0; i < std::min(out.run_ids.size(), kSubmitReplyRuns); ++i)
+      if (auto r = store_.get_run(out.run_ids[i])) *resp->add_runs() = to_proto(*r, target);
+    resp->set_run_count(static_cast<std::int32_t>(out.run_ids.size()));
     resp->set_existed(out.existed);
     board_.touch();
     spdlog::info("study {} \"{}\": {} runs{}{}", out.study_id, ns.name, out.run_ids.size(),

@@ -49,8 +49,8 @@ TEST_F(MigrationTest, FreshFileGetsEveryTableAndTheConnectionSettings) {
   EXPECT_EQ(migrate(db), latest_schema_version());
   EXPECT_EQ(schema_version(db), latest_schema_version());
   EXPECT_EQ(db.pragma_int("PRAGMA application_id"), kApplicationId);
-  const std::vector<std::string> expected = {"artifacts", "metrics", "results",
-                                             "runs",      "studies", "workers"};
+  const std::vector<std::string> expected = {"artifacts", "metrics",     "results", "runs",
+                                             "studies",   "study_texts", "workers"};
   EXPECT_EQ(tables(db), expected);
   EXPECT_EQ(db.pragma_int("PRAGMA foreign_keys"), 1);
   EXPECT_EQ(db.pragma_int("PRAGMA synchronous"), 1);  // NORMAL
@@ -79,8 +79,8 @@ TEST_F(MigrationTest, ReopeningAMigratedFileAppliesNothingAndKeepsTheData) {
   EXPECT_EQ(page.items[0].name, "kept");
 }
 
-// A store of version 1 (no solver-check columns in `metrics`) opened by this build: migrated,
-// its rows kept, the new columns NaN in them.
+// A store of version 1 (no solver-check columns in `metrics`, the study text in the study's
+// row) opened by this build: migrated, its rows and texts kept, the new columns NaN in them.
 TEST_F(MigrationTest, AVersionOneStoreKeepsItsRowsWithTheSolverChecksNan) {
   {
     Database db(file());
@@ -88,7 +88,8 @@ TEST_F(MigrationTest, AVersionOneStoreKeepsItsRowsWithTheSolverChecksNan) {
     db.exec("PRAGMA application_id = " + std::to_string(kApplicationId) +
             "; PRAGMA user_version = 1");
     db.exec(
-        "INSERT INTO studies (id, name, study_json, created_at) VALUES ('st-1', 'old', '{}', 1);"
+        "INSERT INTO studies (id, name, study_json, created_at) VALUES ('st-1', 'old', "
+        "'{\"name\":\"old\"}', 1);"
         "INSERT INTO runs (id, study_id, ordinal, size_span, seed, name, params_hash, "
         "params_text, state, max_attempts, created_at) VALUES ('run-1', 'st-1', 0, 0.5, 1, "
         "'A-S0.500-seed1', 'h', 'granular-run/1', 'QUEUED', 3, 1);"
@@ -100,6 +101,10 @@ TEST_F(MigrationTest, AVersionOneStoreKeepsItsRowsWithTheSolverChecksNan) {
     Database db(file());
     EXPECT_EQ(schema_version(db), latest_schema_version());
   }
+  const auto study = store.get_study("st-1");
+  ASSERT_TRUE(study.has_value());
+  EXPECT_EQ(study->study_json, "{\"name\":\"old\"}");
+  EXPECT_EQ(study->summary.name, "old");
   const std::vector<MetricRow> rows = store.series("run-1", 0, 10);
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].step, 100);

@@ -215,3 +215,33 @@ TEST_F(HostileInputTest, SeriesOfAnUnknownRunWritesNoCsvHeader) {
 
 }  // namespace
 }  // namespace granular::integration
+
+namespace granular::integration {
+namespace {
+
+// A large study's SubmitStudy reply holds its first 1000 runs and the count, so it stays
+// under gRPC's default 4 MiB limit (25 000 runs once did not); ListRuns pages through all.
+TEST_F(HostileInputTest, ALargeStudysSubmitReplyHoldsTheFirstRunsAndTheCount) {
+  ASSERT_NO_FATAL_FAILURE(start_server());
+  std::string seeds;
+  for (int s = 1; s <= 2500; ++s) {
+    if (s > 1) seeds += ',';
+    seeds += std::to_string(s);
+  }
+  const v1::SubmitStudyResponse r =
+      submit(R"({"name":"large","case":"A","sizeSpans":[0.0],"lambdaMax":1,"particles":60,)"
+             R"("targetStrain":0.05,"seeds":[)" +
+                 seeds + "]}",
+             "large-1");
+  EXPECT_EQ(r.run_count(), 2500);
+  ASSERT_EQ(r.runs_size(), 1000);
+  EXPECT_EQ(r.runs(0).name(), "A-S0.000-seed1");
+  EXPECT_EQ(r.runs(999).name(), "A-S0.000-seed1000");
+  EXPECT_EQ(list_runs(r.study().id()).size(), 2500u);
+  const CliResult cancel = cli({"cancel", r.study().id()});
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.err;
+  EXPECT_NE(cancel.out.find("2500 cancelled"), std::string::npos) << cancel.out;
+}
+
+}  // namespace
+}  // namespace granular::integration
