@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GRANULAR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRANULAR_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GRANULAR_FUZZ "Build the libFuzzer targets of fuzz/ (clang; deploy/fuzz.sh)" OFF)
 option(GRANULAR_NATIVE "Compile for this host's CPU (-march=native); results then differ across hosts" OFF)
 
 # -ffp-contract=off: no fused multiply-add contraction, so a run gives bit-identical results
@@ -23,6 +24,14 @@ add_compile_options(-ffp-contract=off)
 add_compile_definitions(GRANULAR_VERSION="${PROJECT_VERSION}")
 if(GRANULAR_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(GRANULAR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GRANULAR_FUZZ needs clang (CXX=clang++): libFuzzer is clang's")
+  endif()
+  # Every library under the sanitizers, so a fault anywhere below a target is caught.
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
@@ -61,4 +70,8 @@ endif()
 if(GRANULAR_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(GRANULAR_FUZZ)
+  add_subdirectory(fuzz)
 endif()
