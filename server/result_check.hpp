@@ -1,8 +1,8 @@
 // What the server accepts as a run's result (CompleteRun), before it is stored or served to
 // other studies as a reused result. A worker, honest or not, may send a result with no steady
-// window, a compression that never reached its criteria without saying so, or values no granular flow can have
-// (NaN, which the store would keep as NULL and copy to reused runs; q/p 99; a solid fraction of
-// -1). Such a result is refused, naming the field; the run stays the worker's to fail.
+// window, a compression that never reached its criteria without saying so, or values no granular
+// flow can have (NaN, which the store would keep as NULL and copy to reused runs; q/p 99; a solid
+// fraction of -1). Such a result is refused, naming the field; the run stays the worker's to fail.
 #pragma once
 
 #include "granular/v1/service.pb.h"

@@ -15,6 +15,7 @@
 
 #include "engine/box_scene.hpp"
 #include "engine/world.hpp"
+#include "tests/support/world_motion.hpp"
 
 namespace granular {
 namespace {
@@ -68,6 +69,18 @@ double force_error(const std::vector<ContactRecord>& got, const std::vector<Cont
   return std::sqrt(d2 / f2);
 }
 
+// RMS of the velocity differences over the RMS velocity, body by body.
+double velocity_error(const World& got, const World& want) {
+  const BodyTable& g = got.bodies();
+  const BodyTable& w = want.bodies();
+  double d2 = 0.0, v2 = 0.0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    d2 += (g.velocity[i] - w.velocity[i]).squaredNorm();
+    v2 += w.velocity[i].squaredNorm();
+  }
+  return std::sqrt(d2 / v2);
+}
+
 TEST(NlgsAnderson, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
   World reference = load(ContactSolver::Nlgs, 1e-9, 1000000);
   const StepReport r = reference.step();
@@ -104,14 +117,7 @@ TEST(NlgsAnderson, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
   std::vector<ContactRecord> tight_forces;
   tight.contact_records(tight_forces);
   EXPECT_LT(force_error(tight_forces, ref), 5e-3);
-  const BodyTable& got = tight.bodies();
-  const BodyTable& want = reference.bodies();
-  double d2 = 0.0, v2 = 0.0;
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    d2 += (got.velocity[i] - want.velocity[i]).squaredNorm();
-    v2 += want.velocity[i].squaredNorm();
-  }
-  EXPECT_LT(std::sqrt(d2 / v2), 1e-6);
+  EXPECT_LT(velocity_error(tight, reference), 1e-6);
 }
 
 TEST(NlgsAnderson, ManyStepsStayConvergedWithFewerSweeps) {
@@ -284,14 +290,7 @@ TEST(NlgsAnderson, OnTwoThreadsItSolvesTheSameProblem) {
   World tight = load(ContactSolver::Anderson, 1e-9, 1000000);
   tight.set_threads(2);
   ASSERT_TRUE(tight.step().converged);
-  const BodyTable& got = tight.bodies();
-  const BodyTable& want = reference.bodies();
-  double d2 = 0.0, v2 = 0.0;
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    d2 += (got.velocity[i] - want.velocity[i]).squaredNorm();
-    v2 += want.velocity[i].squaredNorm();
-  }
-  EXPECT_LT(std::sqrt(d2 / v2), 1e-6);
+  EXPECT_LT(velocity_error(tight, reference), 1e-6);
 }
 
 // For a given thread count a run is deterministic, and the stall guard works on the partition
@@ -306,17 +305,7 @@ TEST(NlgsAnderson, OnTwoThreadsItIsDeterministicAndConvergesWhereItOnceCycled) {
       EXPECT_TRUE(r.converged) << "step " << k;
       sweeps += r.iterations;
     }
-    // The motion as bytes (a snapshot also holds the run's timings).
-    const BodyTable& b = w.bodies();
-    std::string motion;
-    auto add = [&](const auto& v) {
-      motion.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0]));
-    };
-    add(b.position);
-    add(b.velocity);
-    add(b.angle);
-    add(b.angular_velocity);
-    return std::make_pair(motion, sweeps);
+    return std::make_pair(testing::motion_bytes(w), sweeps);
   };
   const auto first = run(), second = run();
   EXPECT_EQ(first.second, second.second);

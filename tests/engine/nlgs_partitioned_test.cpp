@@ -3,6 +3,7 @@
 // shared safely, the solution matches the serial sweep within the tolerance, and a run on a
 // given thread count is deterministic.
 #include "engine/nlgs_partitioned.hpp"
+#include "tests/support/world_motion.hpp"
 
 #include <gtest/gtest.h>
 
@@ -134,18 +135,8 @@ BoxScene build_settled_scene() {
   return scene;
 }
 
-// The state a step changes, as bytes (a snapshot also holds the run's timings).
 std::string motion(const World& w) {
-  const BodyTable& b = w.bodies();
-  std::string out;
-  auto add = [&](const auto& v) {
-    out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0]));
-  };
-  add(b.position);
-  add(b.velocity);
-  add(b.angle);
-  add(b.angular_velocity);
-  return out;
+  return testing::motion_bytes(w);
 }
 
 std::string snapshot(const World& w) {
