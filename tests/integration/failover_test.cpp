@@ -2,6 +2,7 @@
 // server killed mid-study and restarted on the same data and port (nothing lost, nothing
 // duplicated).
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <signal.h>
 
@@ -65,6 +66,10 @@ TEST_F(FailoverTest, KilledWorkersRunResumesFromItsCheckpointOnAnother) {
       << get_run(run_id).ShortDebugString();
   ASSERT_LT(strain_at_kill, target) << "the run ended before it could be killed";
   first.kill9();
+  // Between the last look and the kill, w1 may have reported further and uploaded one more
+  // checkpoint (its rows reach the server before the checkpoint they precede): the bound on
+  // where w2 may resume is w1's progress as the server last heard it.
+  strain_at_kill = std::max(strain_at_kill, get_run(run_id).progress_strain());
   // The second worker sweeps on two threads: a checkpoint carries no thread count, and a run
   // resumed on another count goes on (within the solver tolerance of the first one's path).
   Process& second = start_worker("w2", {"--threads", "2"});
