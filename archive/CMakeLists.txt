@@ -3,6 +3,7 @@ add_library(granular_archive
   common.cpp
   h5.cpp
   reader.cpp
+  verify.cpp
   writer.cpp
 )
 target_include_directories(granular_archive PUBLIC ${PROJECT_SOURCE_DIR})

@@ -11,8 +11,9 @@ seconds="${1:-30}"
 mkdir -p build-fuzz
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DGRANULAR_FUZZ=ON -DGRANULAR_BUILD_TESTS=OFF -DGRANULAR_BUILD_BENCH=OFF > build-fuzz/build.log
-cmake --build build-fuzz -j "$(nproc)" --target study_json_fuzz list_query_fuzz >> build-fuzz/build.log
-for target in study_json list_query; do
+cmake --build build-fuzz -j "$(nproc)" --target study_json_fuzz study_message_fuzz list_query_fuzz \
+  archive_reader_fuzz >> build-fuzz/build.log
+for target in study_json study_message list_query archive_reader; do
   mkdir -p "build-fuzz/corpus-$target"
   echo "fuzz: $target for $seconds s"
   "./build-fuzz/fuzz/${target}_fuzz" -max_total_time="$seconds" -rss_limit_mb=2048 \

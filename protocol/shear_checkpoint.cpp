@@ -82,7 +82,10 @@ void SimpleShear::save_checkpoint(std::ostream& out) const {
   if (!out) throw std::runtime_error("shear checkpoint: write failed");
 }
 
-SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& params) {
+namespace {
+
+// The header: magic, version and the run's identity. Returns the version.
+std::uint32_t read_header(std::istream& in, const RunParams& params) {
   char magic[sizeof kMagic];
   in.read(magic, sizeof magic);
   if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
@@ -98,6 +101,17 @@ SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& para
     if (std::memcmp(&v, &expected, sizeof v) != 0) same = false;
   });
   if (!same) throw std::runtime_error("shear checkpoint: made for other run parameters");
+  return version;
+}
+
+}  // namespace
+
+void SimpleShear::check_checkpoint_header(std::istream& in, const RunParams& params) {
+  (void)read_header(in, params);
+}
+
+SimpleShear SimpleShear::load_checkpoint(std::istream& in, const RunParams& params) {
+  const std::uint32_t version = read_header(in, params);
   BodyId bottom, top;
   ContactorId bw, tw;
   get(in, bottom);

@@ -112,6 +112,10 @@ class SimpleShear {
   void save_checkpoint(std::ostream& out) const;
   // Throws std::runtime_error if the checkpoint is unreadable or was made for other params.
   static SimpleShear load_checkpoint(std::istream& in, const RunParams& params);
+  // Reads only a checkpoint's header (format, version, the run parameters it was made for) and
+  // throws std::runtime_error as load_checkpoint would for it: a cheap check of a file before
+  // it is kept (the server checks uploaded checkpoints so).
+  static void check_checkpoint_header(std::istream& in, const RunParams& params);
 
  private:
   struct Resume {};

@@ -35,6 +35,8 @@ class ArtifactStore {
     // Checks size and digest (std::invalid_argument naming the mismatch) and flushes the file
     // to disk; the previous version is still in place.
     void seal();
+    // The file the bytes were written to, to check its content between seal and commit.
+    const std::filesystem::path& staged_path() const { return temp_; }
     // Moves the file into place, sealing it first if need be. Returns the final path.
     std::filesystem::path commit();
 

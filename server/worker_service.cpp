@@ -6,10 +6,12 @@
 #include <fstream>
 
 #include "db/errors.hpp"
+#include "server/artifact_check.hpp"
 #include "server/clock.hpp"
 #include "server/proto_mapping.hpp"
 #include "server/result_check.hpp"
 #include "server/rpc_status.hpp"
+#include "study/study_error.hpp"
 
 namespace granular::server {
 
@@ -17,9 +19,29 @@ namespace {
 
 constexpr std::size_t kChunkBytes = 1 << 20;
 
+// Bounds on the text a worker sends (docs/service.md "Limits"): the store keeps it and every
+// watcher of a study is sent it, so one worker must not be able to bloat either. Honest workers
+// stay far below them (worker/server_link.cpp trims a failure's text to kMaxErrorBytes).
+constexpr std::size_t kMaxIdBytes = 128;       // worker_id
+constexpr std::size_t kMaxLabelBytes = 256;    // host, software_version, progress phase
+constexpr std::size_t kMaxErrorBytes = 16384;  // FailRun error, progress last_error
+
+grpc::Status bounded(const std::string& value, const std::string& field, std::size_t limit) {
+  if (value.size() > limit)
+    return invalid_argument(field, std::to_string(value.size()) + " bytes, more than the limit of " +
+                                       std::to_string(limit));
+  return grpc::Status::OK;
+}
+
 grpc::Status need(const std::string& value, const char* field) {
   if (value.empty()) return invalid_argument(field, "required");
-  return grpc::Status::OK;
+  return bounded(value, field, kMaxIdBytes);
+}
+
+grpc::Status check_progress(const v1::RunProgress& p) {
+  if (auto s = bounded(p.phase(), "progress.phase", kMaxLabelBytes); !s.ok()) return s;
+  if (auto s = bounded(p.name(), "progress.name", kMaxLabelBytes); !s.ok()) return s;
+  return bounded(p.last_error(), "progress.last_error", kMaxErrorBytes);
 }
 
 }  // namespace
@@ -47,6 +69,9 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
     return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
+    if (auto s = bounded(req->host(), "host", kMaxLabelBytes); !s.ok()) return s;
+    if (auto s = bounded(req->software_version(), "software_version", kMaxLabelBytes); !s.ok())
+      return s;
     store_.register_worker(req->worker_id(), req->host(), req->slots(), now_ms());
     resp->set_lease_seconds(int(lease_.lease.count() / 1000));
     resp->set_heartbeat_seconds(std::max(1, int(lease_.heartbeat.count() / 1000)));
@@ -125,6 +150,7 @@ grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx, const v1::He
     return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
+    if (auto s = check_progress(req->progress()); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
     *resp = beat(req->run_id(), req->worker_id(), req->progress());
     return grpc::Status::OK;
@@ -141,6 +167,7 @@ grpc::Status WorkerServiceImpl::ReportMetrics(grpc::ServerContext* ctx,
     return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
+    if (auto s = check_progress(req->progress()); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
     std::vector<db::MetricRow> rows;
     rows.reserve(std::size_t(req->rows_size()));
@@ -197,6 +224,11 @@ grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext* ctx,
     } catch (const std::invalid_argument& e) {
       return invalid_argument("data", e.what());
     }
+    // The bytes are as sent; whether they are this run's archive or checkpoint is checked
+    // before they replace anything (a refused upload leaves the stored file in place).
+    const std::optional<db::RunRecord> run = store_.get_run(h.run_id());
+    if (!run) return not_found("run", h.run_id());
+    check_artifact(upload->staged_path(), h.kind(), *run);
     // The lease may have moved on while the bytes travelled: the file replaces the previous
     // version only if the lease is still held, so a worker that lost its run cannot replace the
     // new owner's checkpoint or archive (a refused upload leaves nothing behind). One upload at
@@ -261,6 +293,13 @@ grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext* ctx,
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
     check_result(req->result());  // nothing out of range is stored, or reused by another study
+    // Nor anything that the run's archive does not back.
+    const std::optional<db::Artifact> archive = store_.get_artifact(req->run_id(), "archive");
+    if (!archive)
+      throw StudyError("archive", "run " + req->run_id() +
+                                      " has no archive: upload the finished archive before "
+                                      "the result");
+    check_result_against_archive(req->result(), archive->path);
     store_.complete_run(req->run_id(), req->worker_id(), from_proto(req->result()), now_ms());
     board_.forget(req->run_id());
     spdlog::info("run {} completed by {}: q/p {:.4f} +- {:.4f}, nu {:.4f}", req->run_id(),
@@ -278,6 +317,7 @@ grpc::Status WorkerServiceImpl::FailRun(grpc::ServerContext* ctx, const v1::Fail
     return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
+    if (auto s = bounded(req->error(), "error", kMaxErrorBytes); !s.ok()) return s;
     if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
     const db::RunState state =
         store_.fail_run(req->run_id(), req->worker_id(), req->error(), now_ms(), req->permanent());

@@ -74,7 +74,7 @@ endif()
 add_library(granular_integration_support STATIC integration/support/harness.cpp)
 target_include_directories(granular_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_integration_support
-  PUBLIC granular_study granular_access gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
+  PUBLIC granular_study granular_archive granular_access gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
   PRIVATE SQLite::SQLite3)
 target_compile_definitions(granular_integration_support PUBLIC
   GRANULAR_SERVER_BIN="$<TARGET_FILE:granular-server>"

@@ -444,10 +444,11 @@ RunOutcome run_leased(ServerLink& link, const v1::RunAssignment& assignment,
   } catch (const std::exception& e) {
     spdlog::error("run {} ({}): failed: {}", assignment.run_id(), assignment.name(), e.what());
     run.discard();
-    // A result the server refused as out of range would be refused again on another attempt.
+    // A result or an archive that the server refused as invalid would be refused again on
+    // another attempt: the run is deterministic.
     const auto* rpc = dynamic_cast<const RpcError*>(&e);
     const bool refused_result = rpc != nullptr && rpc->code == grpc::StatusCode::INVALID_ARGUMENT &&
-                                std::string_view(e.what()).starts_with("CompleteRun");
+                                (rpc->call == "CompleteRun" || rpc->call == "UploadArtifact");
     try {
       link.fail(assignment.run_id(), e.what(), refused_result);
     } catch (const std::exception& report) {

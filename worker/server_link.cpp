@@ -30,6 +30,19 @@ std::unique_ptr<grpc::ClientContext> context(std::chrono::seconds deadline) {
   return ctx;
 }
 
+// The server's bound on a failure's text (server/worker_service.cpp). A longer text is cut at
+// a UTF-8 character boundary, saying how much was cut; the whole text is in the worker's log.
+constexpr std::size_t kMaxErrorBytes = 16384;
+
+std::string bounded_error(const std::string& error) {
+  if (error.size() <= kMaxErrorBytes) return error;
+  const std::string note = " [... " + std::to_string(error.size()) + " bytes in all]";
+  std::size_t keep = kMaxErrorBytes - note.size();
+  while (keep > 0 && (static_cast<unsigned char>(error[keep]) & 0xC0) == 0x80)
+    --keep;  // not inside a character
+  return error.substr(0, keep) + note;
+}
+
 bool transient(const grpc::Status& s) {
   return s.error_code() == grpc::StatusCode::UNAVAILABLE ||
          s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
@@ -37,9 +50,10 @@ bool transient(const grpc::Status& s) {
 
 }  // namespace
 
-RpcError::RpcError(const std::string& call, const grpc::Status& status)
-    : std::runtime_error(call + ": " + status.error_message() + " (gRPC code " +
+RpcError::RpcError(const std::string& method, const grpc::Status& status)
+    : std::runtime_error(method + ": " + status.error_message() + " (gRPC code " +
                          std::to_string(int(status.error_code())) + ")"),
+      call(method),
       code(status.error_code()) {}
 
 ServerLink::ServerLink(const std::string& address, std::string worker_id,
@@ -258,7 +272,9 @@ void ServerLink::fail(const std::string& run_id, const std::string& error, bool 
   v1::FailRunRequest req;
   req.set_worker_id(worker_id_);
   req.set_run_id(run_id);
-  req.set_error(error);
+  if (error.size() > kMaxErrorBytes)
+    spdlog::warn("run {}: the failure's whole text, cut for the server: {}", run_id, error);
+  req.set_error(bounded_error(error));
   req.set_permanent(permanent);
   v1::CompleteRunResponse resp;
   check("FailRun", with_retry("FailRun", [&] {

@@ -25,7 +25,8 @@ namespace granular {
 
 class RpcError : public std::runtime_error {
  public:
-  RpcError(const std::string& call, const grpc::Status& status);
+  RpcError(const std::string& method, const grpc::Status& status);
+  std::string call;  // the method, "CompleteRun"
   grpc::StatusCode code;
 };
 

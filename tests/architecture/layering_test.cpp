@@ -39,7 +39,7 @@ const std::map<std::string, std::set<std::string>>& allowed() {
         "geometry", "granular", "google"}},
       {"client", {"client", "access", "study", "granular", "google"}},
       {"bench", {"bench", "protocol", "engine", "analysis", "picture", "geometry"}},
-      {"fuzz", {"fuzz", "study", "db", "granular"}},
+      {"fuzz", {"fuzz", "study", "db", "archive", "granular"}},
   };
   return table;
 }

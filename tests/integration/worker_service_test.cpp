@@ -3,7 +3,8 @@
 //
 // Twenty claimers race for a hundred queued runs: each run is handed out exactly once. The
 // claimers are threads, each with its own gRPC channel (its own connection), completing each
-// run at once with a dummy result: a hundred real simulations would take far too long.
+// run at once with a dummy result and an archive made for it (tests/support/run_artifacts.hpp):
+// a hundred real simulations would take far too long.
 //
 // A worker that loses its lease in the middle of an upload must not replace the artifact of
 // the run's new owner.
@@ -18,6 +19,7 @@
 
 #include "study/sha256.hpp"
 #include "tests/integration/support/harness.hpp"
+#include "tests/support/run_artifacts.hpp"
 
 namespace granular::integration {
 namespace {
@@ -104,6 +106,13 @@ TEST_F(WorkerServiceTest, TwentyClaimersTakeEachOfAHundredRunsOnce) {
               a.study().particles() != 50)
             errors.push_back(id + ": a malformed assignment " + a.ShortDebugString());
         }
+        // The server takes a result only with the run's finished archive behind it.
+        if (const auto s = testing::upload_artifact(*stub, id, a.run_id(), "archive",
+                                                    testing::archive_bytes(a, dummy_result(a.run_id())));
+            !s.ok()) {
+          fail("UploadArtifact " + a.run_id(), s);
+          continue;
+        }
         v1::CompleteRunRequest done;
         done.set_worker_id(id);
         done.set_run_id(a.run_id());
@@ -119,7 +128,7 @@ TEST_F(WorkerServiceTest, TwentyClaimersTakeEachOfAHundredRunsOnce) {
   for (std::thread& t : threads)
     t.join();
 
-  EXPECT_TRUE(errors.empty()) << testing::PrintToString(errors);
+  EXPECT_TRUE(errors.empty()) << ::testing::PrintToString(errors);
   EXPECT_EQ(claimed.size(), 100u) << "claims handed out";
   const std::set<std::string> distinct(claimed.begin(), claimed.end());
   EXPECT_EQ(distinct.size(), claimed.size()) << "some run was handed out twice";
@@ -168,18 +177,6 @@ v1::ArtifactChunk data_chunk(const std::string& content) {
   return chunk;
 }
 
-grpc::Status upload(v1::WorkerService::Stub& stub, const std::string& worker,
-                    const std::string& run, const std::string& kind, const std::string& content) {
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + 10s);
-  v1::UploadArtifactResponse resp;
-  auto writer = stub.UploadArtifact(&ctx, &resp);
-  writer->Write(header_chunk(worker, run, kind, content));
-  writer->Write(data_chunk(content));
-  writer->WritesDone();
-  return writer->Finish();
-}
-
 // The artifact as the server hands it out, and the digest its header announces.
 std::pair<std::string, std::string> download(v1::WorkerService::Stub& stub,
                                              const std::string& worker, const std::string& run,
@@ -219,8 +216,11 @@ TEST_F(WorkerServiceTest, UploadFromAWorkerThatLostItsLeaseMidwayChangesNothing)
   v1::ClaimRunResponse first;
   ASSERT_TRUE(old_owner->ClaimRun(call_context().get(), claim, &first).ok());
   ASSERT_EQ(first.run().run_id(), run);
-  const std::string a(3000, 'a'), b(4000, 'b'), c(5000, 'c');
-  ASSERT_TRUE(upload(*old_owner, "old-owner", run, "checkpoint", a).ok());
+  // Three checkpoints of the run that differ (the server reads a checkpoint's header only).
+  const std::string a = testing::checkpoint_bytes(first.run(), std::string(3000, 'a'));
+  const std::string b = testing::checkpoint_bytes(first.run(), std::string(4000, 'b'));
+  const std::string c = testing::checkpoint_bytes(first.run(), std::string(5000, 'c'));
+  ASSERT_TRUE(testing::upload_artifact(*old_owner, "old-owner", run, "checkpoint", a).ok());
 
   // The old owner starts another upload (its header passes the lease check), then goes quiet
   // until its lease has expired and the run has a new owner with a checkpoint of its own.
@@ -238,7 +238,7 @@ TEST_F(WorkerServiceTest, UploadFromAWorkerThatLostItsLeaseMidwayChangesNothing)
   EXPECT_EQ(second.run().attempt(), 2);
   EXPECT_TRUE(second.run().has_checkpoint());
   EXPECT_EQ(download(*new_owner, "new-owner", run, "checkpoint").first, a);
-  ASSERT_TRUE(upload(*new_owner, "new-owner", run, "checkpoint", b).ok());
+  ASSERT_TRUE(testing::upload_artifact(*new_owner, "new-owner", run, "checkpoint", b).ok());
 
   // The rest of the stale upload arrives: refused, and the new owner's checkpoint stays.
   late->Write(data_chunk(c));
@@ -253,7 +253,7 @@ TEST_F(WorkerServiceTest, UploadFromAWorkerThatLostItsLeaseMidwayChangesNothing)
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(server().data() / "artifacts" / run))
     files.push_back(e.path().filename().string());
-  EXPECT_EQ(files.size(), 1u) << testing::PrintToString(files);
+  EXPECT_EQ(files.size(), 1u) << ::testing::PrintToString(files);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "server/result_check.hpp"
 #include "study/study_error.hpp"
 #include "tests/support/in_process_server.hpp"
+#include "tests/support/run_artifacts.hpp"
 
 namespace granular {
 namespace {
@@ -99,6 +100,9 @@ TEST(CompleteRunCheck, TheServiceStoresNothingFromARefusedResult) {
   }
   const std::string run = claimed.run().run_id();
   ASSERT_FALSE(run.empty());
+  ASSERT_TRUE(testing::upload_artifact(server.worker_stub(), "w1", run, "archive",
+                                       testing::archive_bytes(claimed.run(), sound_result()))
+                  .ok());
 
   v1::CompleteRunRequest req;
   req.set_worker_id("w1");

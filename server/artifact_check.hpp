@@ -1,0 +1,31 @@
+// What the server accepts as a run's artifact (UploadArtifact) and as the archive behind a
+// result (CompleteRun). The bytes' size and SHA-256 prove only that they arrived as sent; a
+// worker may still send random bytes, another run's archive or a checkpoint of other
+// parameters, which frame queries and resumed runs would then trust. So before an upload
+// replaces the stored file:
+//  - an archive must pass archive::verify (every frame, the series and the results read back
+//    and checked) and carry this run's parameters (hash and canonical text);
+//  - a checkpoint must be a shear checkpoint made for this run's parameters (its header; the
+//    worker that resumes from it loads the rest, and starts afresh if it cannot).
+// And a result is accepted only from a run whose stored archive is complete and holds the same
+// steady state: a result that no archive backs is never stored, nor reused by other studies.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "db/types.hpp"
+#include "granular/v1/service.pb.h"
+
+namespace granular::server {
+
+// Throws StudyError with field "archive" or "checkpoint" naming what is wrong.
+void check_artifact(const std::filesystem::path& file, const std::string& kind,
+                    const db::RunRecord& run);
+
+// Throws StudyError (field "archive" when the archive is missing, incomplete or unreadable;
+// the result's field when a value differs from the archive's).
+void check_result_against_archive(const v1::RunResult& result,
+                                  const std::filesystem::path& archive);
+
+}  // namespace granular::server
