@@ -307,8 +307,17 @@ void append_rows(const Ctx& ctx, hid_t dset, const std::string& path, hid_t mem_
 }
 
 void read_rows(const Ctx& ctx, hid_t dset, const std::string& path, hid_t mem_type, hsize_t first,
-               hsize_t rows, void* data) {
+               hsize_t rows, hsize_t values_per_row, void* data) {
   if (rows == 0) return;
+  // The caller's buffer holds rows x values_per_row: a dataset of another shape (a damaged or
+  // hand-made file) would be read past its end.
+  const std::vector<hsize_t> dims = shape(ctx, dset, path);
+  hsize_t per_row = 1;
+  for (std::size_t i = 1; i < dims.size(); ++i)
+    per_row *= dims[i];
+  if (dims.empty() || per_row != values_per_row)
+    ctx.refuse("dataset '" + path + "' has " + std::to_string(per_row) + " values per row where " +
+               std::to_string(values_per_row) + " are expected");
   auto [file, mem] = row_spaces(ctx, dset, path, first, rows);
   ctx.ok(H5Dread(dset, mem_type, mem.get(), file.get(), H5P_DEFAULT, data),
          "cannot read rows of dataset", path);

@@ -183,27 +183,32 @@ Dataset create_extendable(const Ctx& ctx, hid_t loc, const std::string& path, hi
 
 // The dataset's shape.
 std::vector<hsize_t> shape(const Ctx& ctx, hid_t dset, const std::string& path);
+// Its first dimension; a scalar dataset is refused (ArchiveError).
 inline hsize_t length(const Ctx& ctx, hid_t dset, const std::string& path) {
-  return shape(ctx, dset, path).at(0);
+  const std::vector<hsize_t> s = shape(ctx, dset, path);
+  if (s.empty()) ctx.refuse("dataset '" + path + "' is a scalar where a table is expected");
+  return s[0];
 }
 void resize(const Ctx& ctx, hid_t dset, const std::string& path, hsize_t rows);
 
 // Appends `rows` rows (each the dataset's trailing shape) from `data`.
 void append_rows(const Ctx& ctx, hid_t dset, const std::string& path, hid_t mem_type, hsize_t rows,
                  const void* data);
-// Reads rows [first, first + rows) into `data`.
+// Reads rows [first, first + rows) into `data`, which holds values_per_row values a row; a
+// dataset whose rows are of another size is refused (ArchiveError), never read past `data`.
 void read_rows(const Ctx& ctx, hid_t dset, const std::string& path, hid_t mem_type, hsize_t first,
-               hsize_t rows, void* data);
+               hsize_t rows, hsize_t values_per_row, void* data);
 
 template <class T>
 std::vector<T> read_all(const Ctx& ctx, hid_t loc, const std::string& path) {
   Dataset d = open_dataset(ctx, loc, path);
   const std::vector<hsize_t> s = shape(ctx, d.get(), path);
+  if (s.empty()) ctx.refuse("dataset '" + path + "' is a scalar where a table is expected");
   hsize_t n = 1;
   for (hsize_t x : s)
     n *= x;
   std::vector<T> out(n);
-  if (n > 0) read_rows(ctx, d.get(), path, TypeOf<T>::mem(), 0, s.at(0), out.data());
+  if (n > 0) read_rows(ctx, d.get(), path, TypeOf<T>::mem(), 0, s.at(0), n / s.at(0), out.data());
   return out;
 }
 

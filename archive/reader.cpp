@@ -18,16 +18,16 @@ double* doubles(std::vector<Vec2>& v) {
 
 template <class T>
 void read_row(const h5::Ctx& ctx, hid_t file, const std::string& path, hsize_t first, hsize_t rows,
-              T* out) {
+              hsize_t per_row, T* out) {
   h5::Dataset d = h5::open_dataset(ctx, file, path);
-  h5::read_rows(ctx, d.get(), path, h5::TypeOf<T>::mem(), first, rows, out);
+  h5::read_rows(ctx, d.get(), path, h5::TypeOf<T>::mem(), first, rows, per_row, out);
 }
 
 // The first `n` values of a table (the consistent part; a killed writer may have left more).
 template <class T>
 std::vector<T> read_prefix(const h5::Ctx& ctx, hid_t file, const std::string& path, hsize_t n) {
   std::vector<T> out(n);
-  read_row(ctx, file, path, 0, n, out.data());
+  read_row(ctx, file, path, 0, n, 1, out.data());
   return out;
 }
 
@@ -171,11 +171,11 @@ Frame Reader::frame(std::size_t k) const {
   fr.velocity.resize(n);
   fr.angular_velocity.resize(n);
   fr.glued.resize(n);
-  read_row(ctx, f, layout::grain_value("position"), k, 1, doubles(fr.position));
-  read_row(ctx, f, layout::grain_value("angle"), k, 1, fr.angle.data());
-  read_row(ctx, f, layout::grain_value("velocity"), k, 1, doubles(fr.velocity));
-  read_row(ctx, f, layout::grain_value("angular_velocity"), k, 1, fr.angular_velocity.data());
-  read_row(ctx, f, layout::grain_value("glued"), k, 1, fr.glued.data());
+  read_row(ctx, f, layout::grain_value("position"), k, 1, 2 * n, doubles(fr.position));
+  read_row(ctx, f, layout::grain_value("angle"), k, 1, n, fr.angle.data());
+  read_row(ctx, f, layout::grain_value("velocity"), k, 1, 2 * n, doubles(fr.velocity));
+  read_row(ctx, f, layout::grain_value("angular_velocity"), k, 1, n, fr.angular_velocity.data());
+  read_row(ctx, f, layout::grain_value("glued"), k, 1, n, fr.glued.data());
 
   const auto first = static_cast<hsize_t>(r.offset[k]);
   const auto m = static_cast<hsize_t>(r.offset[k + 1] - r.offset[k]);
@@ -184,15 +184,15 @@ Frame Reader::frame(std::size_t k) const {
   std::vector<double> gap(m), fn(m), ft(m);
   std::vector<Vec2> point(m), normal(m), branch(m);
   auto field = [](const char* name) { return layout::contact_field(name); };
-  read_row(ctx, f, field("a"), first, m, a.data());
-  read_row(ctx, f, field("b"), first, m, b.data());
-  read_row(ctx, f, field("feature"), first, m, feature.data());
-  read_row(ctx, f, field("point"), first, m, doubles(point));
-  read_row(ctx, f, field("normal"), first, m, doubles(normal));
-  read_row(ctx, f, field("gap"), first, m, gap.data());
-  read_row(ctx, f, field("fn"), first, m, fn.data());
-  read_row(ctx, f, field("ft"), first, m, ft.data());
-  read_row(ctx, f, field("branch"), first, m, doubles(branch));
+  read_row(ctx, f, field("a"), first, m, 1, a.data());
+  read_row(ctx, f, field("b"), first, m, 1, b.data());
+  read_row(ctx, f, field("feature"), first, m, 1, feature.data());
+  read_row(ctx, f, field("point"), first, m, 2, doubles(point));
+  read_row(ctx, f, field("normal"), first, m, 2, doubles(normal));
+  read_row(ctx, f, field("gap"), first, m, 1, gap.data());
+  read_row(ctx, f, field("fn"), first, m, 1, fn.data());
+  read_row(ctx, f, field("ft"), first, m, 1, ft.data());
+  read_row(ctx, f, field("branch"), first, m, 2, doubles(branch));
   fr.contacts.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
     FrameContact& c = fr.contacts[i];

@@ -314,12 +314,12 @@ void Writer::Impl::load_state() {
   std::int64_t s = 0;
   if (frames > 0) {
     h5::Dataset d = h5::open_dataset(ctx, f, layout::kFrameStep);
-    h5::read_rows(ctx, d.get(), layout::kFrameStep, H5T_NATIVE_INT64, frames - 1, 1, &s);
+    h5::read_rows(ctx, d.get(), layout::kFrameStep, H5T_NATIVE_INT64, frames - 1, 1, 1, &s);
     last_frame_step = s;
   }
   if (rows > 0) {
     h5::Dataset d = h5::open_dataset(ctx, f, layout::kSeriesStep);
-    h5::read_rows(ctx, d.get(), layout::kSeriesStep, H5T_NATIVE_INT64, rows - 1, 1, &s);
+    h5::read_rows(ctx, d.get(), layout::kSeriesStep, H5T_NATIVE_INT64, rows - 1, 1, 1, &s);
     last_row_step = s;
   }
 }
@@ -407,7 +407,7 @@ void Writer::truncate_after(std::int64_t step) {
       std::upper_bound(row_steps.begin(), row_steps.end(), step) - row_steps.begin());
   std::int64_t contacts = 0;
   h5::Dataset off = h5::open_dataset(w.ctx, f, layout::kFrameOffset);
-  h5::read_rows(w.ctx, off.get(), layout::kFrameOffset, H5T_NATIVE_INT64, frames, 1, &contacts);
+  h5::read_rows(w.ctx, off.get(), layout::kFrameOffset, H5T_NATIVE_INT64, frames, 1, 1, &contacts);
   if (frames != w.frames || rows != w.rows)
     spdlog::info("archive '{}': dropping {} frames and {} series rows after step {}", w.ctx.path(),
                  w.frames - frames, w.rows - rows, step);

@@ -33,7 +33,7 @@ void Store::append_metrics(const std::string& run_id, const std::string& worker_
                                   std::to_string(rows[i].step));
     }
   }
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   detail::require_lease(db_, run_id, worker_id, now_ms);
   Statement& insert = db_.cached(
@@ -55,18 +55,19 @@ void Store::append_metrics(const std::string& run_id, const std::string& worker_
 
 std::vector<MetricRow> Store::series(const std::string& run_id, std::int64_t from_step, int limit) {
   detail::require_positive("limit", limit);
-  std::lock_guard lock(mutex_);
-  Transaction tx(db_, TxMode::Deferred);
+  ReadAccess read = read_access();
+  Database& db = read.db;
+  Transaction tx(db, TxMode::Deferred);
   std::string source;
   {
     // A copy (or a run waiting for an identical one) has no rows of its own.
-    auto q = db_.query("SELECT coalesce(reused_from, id) FROM runs WHERE id = ?", run_id);
+    auto q = db.query("SELECT coalesce(reused_from, id) FROM runs WHERE id = ?", run_id);
     if (!q->step()) throw NotFound("no run with id \"" + run_id + "\"");
     source = q->text(0);
   }
   std::vector<MetricRow> out;
   {
-    auto q = db_.query(
+    auto q = db.query(
         "SELECT step, strain, time, solid_fraction, sxx, syy, sxy, p, q, q_over_p, "
         "coordination, floating_fraction, wall_normal, wall_shear, nlgs_iterations, "
         "nlgs_residual, max_penetration, kinetic_energy, balance_yy, balance_xy, "
@@ -95,14 +96,15 @@ std::vector<MetricRow> Store::series(const std::string& run_id, std::int64_t fro
 }
 
 std::optional<RunResult> Store::result(const std::string& run_id) {
-  std::lock_guard lock(mutex_);
-  Transaction tx(db_, TxMode::Deferred);
-  if (!run_exists_locked(run_id)) throw NotFound("no run with id \"" + run_id + "\"");
+  ReadAccess read = read_access();
+  Database& db = read.db;
+  Transaction tx(db, TxMode::Deferred);
+  if (!run_exists(db, run_id)) throw NotFound("no run with id \"" + run_id + "\"");
   std::optional<RunResult> out;
   {
     static const std::string sql =
         "SELECT " + std::string(detail::kResultColumns) + " FROM results res WHERE res.run_id = ?";
-    auto q = db_.query(sql, run_id);
+    auto q = db.query(sql, run_id);
     if (q->step()) out = detail::read_result(*q, 0);
   }
   tx.commit();
@@ -110,10 +112,11 @@ std::optional<RunResult> Store::result(const std::string& run_id) {
 }
 
 std::vector<StudyResultRow> Store::results_of_study(const std::string& study_id) {
-  std::lock_guard lock(mutex_);
-  Transaction tx(db_, TxMode::Deferred);
+  ReadAccess read = read_access();
+  Database& db = read.db;
+  Transaction tx(db, TxMode::Deferred);
   {
-    auto q = db_.query("SELECT 1 FROM studies WHERE id = ?", study_id);
+    auto q = db.query("SELECT 1 FROM studies WHERE id = ?", study_id);
     if (!q->step()) throw NotFound("no study with id \"" + study_id + "\"");
   }
   std::vector<StudyResultRow> out;
@@ -124,7 +127,7 @@ std::vector<StudyResultRow> Store::results_of_study(const std::string& study_id)
         std::string(detail::kResultColumns) +
         " FROM runs r LEFT JOIN results res ON res.run_id = r.id WHERE r.study_id = ? "
         "ORDER BY r.ordinal";
-    auto q = db_.query(sql, study_id);
+    auto q = db.query(sql, study_id);
     while (q->step()) {
       StudyResultRow row;
       row.run_id = q->text(0);
@@ -175,9 +178,9 @@ void Store::put_artifact(const std::string& run_id, const std::string& kind,
   if (!is_sha256(sha256)) {
     throw std::invalid_argument("sha256 must be 64 lowercase hex digits, got \"" + sha256 + "\"");
   }
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
-  if (!run_exists_locked(run_id)) throw NotFound("no run with id \"" + run_id + "\"");
+  if (!run_exists(db_, run_id)) throw NotFound("no run with id \"" + run_id + "\"");
   db_.query(
          "INSERT OR REPLACE INTO artifacts (run_id, kind, path, size, sha256, created_at) "
          "VALUES (?, ?, ?, ?, ?, ?)",
@@ -187,23 +190,25 @@ void Store::put_artifact(const std::string& run_id, const std::string& kind,
 }
 
 std::optional<Artifact> Store::get_artifact(const std::string& run_id, const std::string& kind) {
-  std::lock_guard lock(mutex_);
+  ReadAccess read = read_access();
+  Database& db = read.db;
   static const std::string sql =
       "SELECT " + std::string(kArtifactColumns) + " FROM artifacts WHERE run_id = ? AND kind = ?";
-  auto q = db_.query(sql, run_id, kind);
+  auto q = db.query(sql, run_id, kind);
   if (!q->step()) return std::nullopt;
   return read_artifact(*q);
 }
 
 std::vector<Artifact> Store::list_artifacts(const std::string& run_id) {
-  std::lock_guard lock(mutex_);
-  Transaction tx(db_, TxMode::Deferred);
-  if (!run_exists_locked(run_id)) throw NotFound("no run with id \"" + run_id + "\"");
+  ReadAccess read = read_access();
+  Database& db = read.db;
+  Transaction tx(db, TxMode::Deferred);
+  if (!run_exists(db, run_id)) throw NotFound("no run with id \"" + run_id + "\"");
   std::vector<Artifact> out;
   {
     static const std::string sql = "SELECT " + std::string(kArtifactColumns) +
                                    " FROM artifacts WHERE run_id = ? ORDER BY kind";
-    auto q = db_.query(sql, run_id);
+    auto q = db.query(sql, run_id);
     while (q->step())
       out.push_back(read_artifact(*q));
   }

@@ -40,7 +40,7 @@ void end_lease(Database& db, const std::string& run_id, RunState state,
 }  // namespace
 
 int Store::expire_leases(std::int64_t now_ms) {
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   const int n = expire_leases_locked(now_ms);
   tx.commit();
@@ -89,7 +89,7 @@ std::optional<Lease> Store::claim_run(const std::string& worker_id, std::int64_t
                                       std::int64_t now_ms) {
   detail::require_nonempty("worker_id", worker_id);
   check_lease_ms(lease_ms);
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   expire_leases_locked(now_ms);
 
@@ -146,7 +146,7 @@ std::optional<Lease> Store::claim_run(const std::string& worker_id, std::int64_t
 
 int Store::extend_running_leases(std::int64_t lease_ms, std::int64_t now_ms) {
   check_lease_ms(lease_ms);
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   db_.query("UPDATE runs SET lease_expires_at = max(lease_expires_at, ?) WHERE state = 'RUNNING'",
             now_ms + lease_ms)
@@ -166,7 +166,7 @@ HeartbeatReply Store::heartbeat(const std::string& run_id, const std::string& wo
     throw std::invalid_argument("progress_strain must be finite, got " +
                                 std::to_string(progress_strain));
   }
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   // A lease that ended is lost for good, even if nobody claimed the run since: the claim path
   // would requeue it the same way, so both agree on who holds what.
@@ -211,7 +211,7 @@ void Store::complete_run(const std::string& run_id, const std::string& worker_id
   if (result.rows < 0) {
     throw std::invalid_argument("rows must be >= 0, got " + std::to_string(result.rows));
   }
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   detail::require_lease(db_, run_id, worker_id, now_ms);
   db_.query(
@@ -251,7 +251,7 @@ void Store::complete_waiters_locked(const std::string& run_id, std::int64_t now_
 RunState Store::fail_run(const std::string& run_id, const std::string& worker_id,
                          const std::string& error, std::int64_t now_ms, bool permanent) {
   detail::require_nonempty("error", error);
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   detail::require_lease(db_, run_id, worker_id, now_ms);
   int attempts = 0, max_attempts = 0;
@@ -280,7 +280,7 @@ RunState Store::fail_run(const std::string& run_id, const std::string& worker_id
 bool Store::run_cancelled(const std::string& run_id, const std::string& worker_id,
                           std::int64_t now_ms) {
   detail::require_nonempty("worker_id", worker_id);
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   bool study_cancelled = false;
   {

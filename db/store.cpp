@@ -3,7 +3,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
@@ -142,6 +144,12 @@ std::string shape_case_of(std::string_view params_text) {
 Store::Store(const std::filesystem::path& path, const StoreOptions& options)
     : db_(path, OpenOptions{options.busy_timeout_ms}), rng_(seed_rng()) {
   migrate(db_);
+  // A second connection for the reads. An in-memory database is private to its connection, so
+  // there the reads share the writer's.
+  if (path != ":memory:") {
+    reader_ = std::make_unique<Database>(path, OpenOptions{options.busy_timeout_ms});
+    reader_->exec("PRAGMA query_only = ON");
+  }
 }
 
 Store::~Store() = default;
@@ -152,16 +160,44 @@ std::string Store::new_id(const char* prefix) {
   return buf;
 }
 
-bool Store::run_exists_locked(const std::string& run_id) {
-  auto q = db_.query("SELECT 1 FROM runs WHERE id = ?", run_id);
+bool Store::run_exists(Database& db, const std::string& run_id) {
+  auto q = db.query("SELECT 1 FROM runs WHERE id = ?", run_id);
   return q->step();
+}
+
+namespace {
+
+std::int64_t steady_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+Store::WriteLock::WriteLock(Store& store) : store_(store), lock_(store.mutex_) {
+  store_.write_since_ms_.store(steady_ms(), std::memory_order_relaxed);
+}
+
+Store::WriteLock::~WriteLock() {
+  store_.write_since_ms_.store(0, std::memory_order_relaxed);
+}
+
+Store::ReadAccess Store::read_access() {
+  if (reader_) return {std::unique_lock(read_mutex_), *reader_};
+  return {std::unique_lock(mutex_), db_};
+}
+
+std::int64_t Store::write_held_ms() const {
+  const std::int64_t since = write_since_ms_.load(std::memory_order_relaxed);
+  return since == 0 ? 0 : std::max<std::int64_t>(steady_ms() - since, 0);
 }
 
 void Store::register_worker(const std::string& worker_id, const std::string& host, int slots,
                             std::int64_t now_ms) {
   detail::require_nonempty("worker_id", worker_id);
   detail::require_positive("slots", slots);
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   db_.query(
          "INSERT INTO workers (id, host, slots, registered_at, last_seen) VALUES (?1, ?2, ?3, "
          "?4, ?4) ON CONFLICT (id) DO UPDATE SET host = excluded.host, slots = excluded.slots, "
@@ -172,9 +208,10 @@ void Store::register_worker(const std::string& worker_id, const std::string& hos
 }
 
 std::vector<WorkerRecord> Store::list_workers() {
-  std::lock_guard lock(mutex_);
+  ReadAccess read = read_access();
+  Database& db = read.db;
   std::vector<WorkerRecord> out;
-  auto q = db_.query("SELECT id, host, slots, registered_at, last_seen FROM workers ORDER BY id");
+  auto q = db.query("SELECT id, host, slots, registered_at, last_seen FROM workers ORDER BY id");
   while (q->step()) {
     out.push_back(
         {q->text(0), q->text(1), static_cast<int>(q->int64(2)), q->int64(3), q->int64(4)});
@@ -183,9 +220,10 @@ std::vector<WorkerRecord> Store::list_workers() {
 }
 
 RunCounts Store::count_runs_by_state() {
-  std::lock_guard lock(mutex_);
+  ReadAccess read = read_access();
+  Database& db = read.db;
   // The per-study counters, not the runs: one row per study instead of one per run.
-  auto q = db_.query(
+  auto q = db.query(
       "SELECT coalesce(sum(n_queued), 0), coalesce(sum(n_running), 0), "
       "coalesce(sum(n_succeeded), 0), coalesce(sum(n_failed), 0), "
       "coalesce(sum(n_cancelled), 0) FROM studies");

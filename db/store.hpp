@@ -1,16 +1,20 @@
 // The server's store: studies, the run queue (claims, leases, heartbeats), time series,
 // results, artifacts and workers, in one SQLite file (schema and semantics: docs/store.md).
 //
-// Thread safety: every method locks the Store's mutex, so one Store may be shared by threads.
-// Several Stores (one connection each), in threads or processes, may also open the same file:
-// every write is one BEGIN IMMEDIATE transaction, so SQLite's file lock serialises them and a
-// run is claimed by exactly one of them.
+// Thread safety: one Store may be shared by threads. The methods that write lock the writer's
+// connection; the methods that only read (get_*, list_*, series, result, results_of_study,
+// count_runs_by_state, find_run_by_name) have a connection of their own: in WAL mode a reader
+// sees the last committed state and never waits for a writer, so a submit of 100 000 runs does
+// not hold up lists and lookups. Several Stores, in threads or processes, may also open the
+// same file: every write is one BEGIN IMMEDIATE transaction, so SQLite's file lock serialises
+// them and a run is claimed by exactly one of them.
 //
 // Errors: std::invalid_argument for a bad argument (naming it), db::NotFound for an unknown
 // id, db::LeaseLost when a worker writes to a run it no longer holds, db::Conflict for a
 // request that contradicts the stored state, db::Error for SQLite failures (db/errors.hpp).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -136,16 +140,43 @@ class Store {
 
   const std::filesystem::path& path() const { return db_.path(); }
 
+  // How long the write in progress has held the writer's connection (waiting for SQLite's file
+  // lock included), in milliseconds; 0 when no write is in progress. Lock-free: the server's
+  // health check reads it while the store is stuck (server/main.cpp).
+  std::int64_t write_held_ms() const;
+
  private:
   std::string new_id(const char* prefix);
   int expire_leases_locked(std::int64_t now_ms);
   void complete_waiters_locked(const std::string& run_id, std::int64_t now_ms);
   void copy_result_locked(const std::string& from_run, const std::string& to_run,
                           std::int64_t now_ms);
-  bool run_exists_locked(const std::string& run_id);
+  static bool run_exists(Database& db, const std::string& run_id);
+
+  // The writer's lock, noting since when it is held (write_held_ms).
+  class WriteLock {
+   public:
+    explicit WriteLock(Store& store);
+    ~WriteLock();
+    WriteLock(const WriteLock&) = delete;
+    WriteLock& operator=(const WriteLock&) = delete;
+
+   private:
+    Store& store_;
+    std::lock_guard<std::mutex> lock_;
+  };
+  // The reader's connection, locked (the writer's for an in-memory database).
+  struct ReadAccess {
+    std::unique_lock<std::mutex> lock;
+    Database& db;
+  };
+  ReadAccess read_access();
 
   std::mutex mutex_;
   Database db_;
+  std::mutex read_mutex_;
+  std::unique_ptr<Database> reader_;
+  std::atomic<std::int64_t> write_since_ms_{0};
   std::mt19937_64 rng_;
 };
 

@@ -63,7 +63,7 @@ std::string run_sql(const detail::Filter& f, bool after) {
 
 SubmitOutcome Store::submit_study(const NewStudy& study, std::int64_t now_ms) {
   validate(study);
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   SubmitOutcome out;
 
@@ -152,11 +152,12 @@ SubmitOutcome Store::submit_study(const NewStudy& study, std::int64_t now_ms) {
 }
 
 std::optional<StudyRecord> Store::get_study(const std::string& study_id) {
-  std::lock_guard lock(mutex_);
+  ReadAccess read = read_access();
+  Database& db = read.db;
   static const std::string sql = "SELECT " + std::string(detail::kStudyColumns) +
                                  ", t.study_json FROM studies s JOIN study_texts t "
                                  "ON t.study_id = s.id WHERE s.id = ?";
-  auto q = db_.query(sql, study_id);
+  auto q = db.query(sql, study_id);
   if (!q->step()) return std::nullopt;
   StudyRecord r{detail::read_study_summary(*q), q->text(11)};
   return r;
@@ -169,8 +170,9 @@ Page<StudySummary> Store::list_studies(const ListQuery& query) {
   if (!query.page_token.empty()) {
     after = detail::decode_page_token(query.page_token, "studies", "", query.filter);
   }
-  std::lock_guard lock(mutex_);
-  auto q = db_.query(study_sql(f, after.has_value()));
+  ReadAccess read = read_access();
+  Database& db = read.db;
+  auto q = db.query(study_sql(f, after.has_value()));
   if (f.state) q->bind(":state", to_string(*f.state));
   if (f.name) q->bind(":name", *f.name);
   if (after) {
@@ -193,7 +195,7 @@ Page<StudySummary> Store::list_studies(const ListQuery& query) {
 }
 
 int Store::cancel_study(const std::string& study_id, std::int64_t now_ms) {
-  std::lock_guard lock(mutex_);
+  const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
   db_.query("UPDATE studies SET cancel_requested = 1 WHERE id = ?", study_id)->run();
   if (db_.changes() == 0) throw NotFound("no study with id \"" + study_id + "\"");
@@ -217,10 +219,11 @@ int Store::cancel_study(const std::string& study_id, std::int64_t now_ms) {
 }
 
 std::optional<RunRecord> Store::get_run(const std::string& run_id) {
-  std::lock_guard lock(mutex_);
+  ReadAccess read = read_access();
+  Database& db = read.db;
   static const std::string sql =
       "SELECT " + std::string(detail::kRunColumns) + " FROM runs r WHERE r.id = ?";
-  auto q = db_.query(sql, run_id);
+  auto q = db.query(sql, run_id);
   if (!q->step()) return std::nullopt;
   return detail::read_run(*q);
 }
@@ -232,15 +235,16 @@ Page<RunRecord> Store::list_runs(const std::string& study_id, const ListQuery& q
   if (!query.page_token.empty()) {
     after = detail::decode_page_token(query.page_token, "runs", study_id, query.filter);
   }
-  std::lock_guard lock(mutex_);
-  Transaction tx(db_, TxMode::Deferred);
+  ReadAccess read = read_access();
+  Database& db = read.db;
+  Transaction tx(db, TxMode::Deferred);
   {
-    auto q = db_.query("SELECT 1 FROM studies WHERE id = ?", study_id);
+    auto q = db.query("SELECT 1 FROM studies WHERE id = ?", study_id);
     if (!q->step()) throw NotFound("no study with id \"" + study_id + "\"");
   }
   Page<RunRecord> page;
   {
-    auto q = db_.query(run_sql(f, after.has_value()));
+    auto q = db.query(run_sql(f, after.has_value()));
     q->bind(":study", study_id);
     if (f.state) q->bind(":state", to_string(*f.state));
     if (f.name) q->bind(":name", *f.name);
@@ -261,11 +265,12 @@ Page<RunRecord> Store::list_runs(const std::string& study_id, const ListQuery& q
 
 std::optional<RunRecord> Store::find_run_by_name(const std::string& study_id,
                                                  const std::string& name) {
-  std::lock_guard lock(mutex_);
+  ReadAccess read = read_access();
+  Database& db = read.db;
   static const std::string sql =
       "SELECT " + std::string(detail::kRunColumns) +
       " FROM runs r WHERE r.study_id = ? AND r.name = ? ORDER BY r.ordinal LIMIT 1";
-  auto q = db_.query(sql, study_id, name);
+  auto q = db.query(sql, study_id, name);
   if (!q->step()) return std::nullopt;
   return detail::read_run(*q);
 }

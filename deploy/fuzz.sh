@@ -16,6 +16,7 @@ cmake --build build-fuzz -j "$(nproc)" --target study_json_fuzz study_message_fu
 for target in study_json study_message list_query archive_reader; do
   mkdir -p "build-fuzz/corpus-$target"
   echo "fuzz: $target for $seconds s"
+  LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp" \
   "./build-fuzz/fuzz/${target}_fuzz" -max_total_time="$seconds" -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix=build-fuzz/ \
     "build-fuzz/corpus-$target" "fuzz/corpus/$target" 2>&1 | tail -n 12

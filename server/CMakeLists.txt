@@ -2,6 +2,7 @@
 # artifact files, the archives (archive/), the analysis (analysis/) and its pictures (picture/).
 add_library(granular_server_lib STATIC
   access_check.cpp
+  archive_verifier.cpp
   artifact_check.cpp
   artifact_store.cpp
   frame_queries.cpp

@@ -5,7 +5,6 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "archive/verify.hpp"
 #include "protocol/simple_shear.hpp"
 #include "study/study_error.hpp"
 #include "study/study_runs.hpp"
@@ -20,10 +19,11 @@ std::string show(double v) {
   return buf;
 }
 
-void check_archive(const std::filesystem::path& file, const db::RunRecord& run) {
+void check_archive(const std::filesystem::path& file, const db::RunRecord& run,
+                   const ArchiveVerifier& verify) {
   archive::ArchiveSummary s;
   try {
-    s = archive::verify(file);
+    s = verify(file);
   } catch (const archive::ArchiveError& e) {
     throw StudyError("archive", std::string("not a valid run archive: ") + e.what());
   }
@@ -60,9 +60,9 @@ void same_mean(const v1::MeanStd& got, const MeanStd& stored, const std::string&
 }  // namespace
 
 void check_artifact(const std::filesystem::path& file, const std::string& kind,
-                    const db::RunRecord& run) {
+                    const db::RunRecord& run, const ArchiveVerifier& verify) {
   if (kind == "archive")
-    check_archive(file, run);
+    check_archive(file, run, verify);
   else if (kind == "checkpoint")
     check_checkpoint(file, run);
   else
@@ -75,8 +75,9 @@ void check_result_against_archive(const v1::RunResult& result,
   try {
     const archive::Reader r = archive::Reader::open(archive);
     if (!r.complete())
-      throw StudyError("archive", "the run's archive is not complete: upload the finished "
-                                  "archive before the result");
+      throw StudyError("archive",
+                       "the run's archive is not complete: upload the finished "
+                       "archive before the result");
     steady = r.steady_state();
   } catch (const archive::ArchiveError& e) {
     throw StudyError("archive", std::string("the run's archive cannot be read: ") + e.what());

@@ -3,7 +3,8 @@
 // worker may still send random bytes, another run's archive or a checkpoint of other
 // parameters, which frame queries and resumed runs would then trust. So before an upload
 // replaces the stored file:
-//  - an archive must pass archive::verify (every frame, the series and the results read back
+//  - an archive must pass archive::verify, in a child process (every frame, the series and the
+//  results read back
 //    and checked) and carry this run's parameters (hash and canonical text);
 //  - a checkpoint must be a shear checkpoint made for this run's parameters (its header; the
 //    worker that resumes from it loads the rest, and starts afresh if it cannot).
@@ -16,12 +17,14 @@
 
 #include "db/types.hpp"
 #include "granular/v1/service.pb.h"
+#include "server/archive_verifier.hpp"
 
 namespace granular::server {
 
-// Throws StudyError with field "archive" or "checkpoint" naming what is wrong.
+// Throws StudyError with field "archive" or "checkpoint" naming what is wrong. An archive is
+// read through `verify` (server/archive_verifier.hpp).
 void check_artifact(const std::filesystem::path& file, const std::string& kind,
-                    const db::RunRecord& run);
+                    const db::RunRecord& run, const ArchiveVerifier& verify);
 
 // Throws StudyError (field "archive" when the archive is missing, incomplete or unreadable;
 // the result's field when a value differs from the archive's).

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -21,6 +22,7 @@
 #include "access/tokens.hpp"
 #include "db/store.hpp"
 #include "server/access_check.hpp"
+#include "server/archive_verifier.hpp"
 #include "server/artifact_store.hpp"
 #include "server/clock.hpp"
 #include "server/progress_board.hpp"
@@ -46,6 +48,7 @@ struct Args {
   double lease_seconds = 30.0;
   double heartbeat_seconds = 5.0;
   int max_attempts = 3;
+  double stuck_seconds = 5.0;
   std::string tls_cert, tls_key, tokens;
   bool insecure = false;
 };
@@ -85,6 +88,8 @@ int serve(const Args& a) {
   server::WorkerServiceImpl workers(store, artifacts, board, lease);
   studies.set_access(access_check);
   workers.set_access(access_check);
+  // Uploaded archives are read in a child process of this program (server/archive_verifier.hpp).
+  workers.set_archive_verifier(server::child_process_verifier(fs::read_symlink("/proc/self/exe")));
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -129,17 +134,42 @@ int serve(const Args& a) {
       }
     }
   });
+  // Health says NOT_SERVING while a write has held the store for longer than --stuck-seconds
+  // (a huge submit, a disk that stalls, another process holding the file's lock): reads still
+  // answer, but new studies, claims and reports wait. It reads the store without locking it.
+  std::thread watchdog([&] {
+    const auto stuck_ms = static_cast<std::int64_t>(a.stuck_seconds * 1000);
+    bool serving = true;
+    while (!g_stop) {
+      std::this_thread::sleep_for(100ms);
+      const std::int64_t held = store.write_held_ms();
+      const bool ok = held < stuck_ms;
+      if (ok == serving) continue;
+      serving = ok;
+      server->GetHealthCheckService()->SetServingStatus(ok);
+      if (ok)
+        spdlog::info("health: SERVING (the store is writable again)");
+      else
+        spdlog::warn("health: NOT_SERVING (one write has held the store for {:.1f} s)",
+                     double(held) / 1000.0);
+    }
+  });
   while (!g_stop)
     std::this_thread::sleep_for(100ms);
   spdlog::info("shutting down");
   server->Shutdown(std::chrono::system_clock::now() + 2s);
   sweeper.join();
+  watchdog.join();
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The child that verifies an uploaded archive (server/archive_verifier.hpp), started by the
+  // server itself: `granular-server --verify-archive FILE SECONDS`.
+  if (argc == 4 && std::string(argv[1]) == "--verify-archive")
+    return server::verify_archive_main(argv[2], std::chrono::seconds(std::atoi(argv[3])));
   spdlog::set_default_logger(spdlog::stderr_color_mt("granular-server"));
   spdlog::cfg::load_env_levels();
   CLI::App app{"granular-server: the study service"};
@@ -157,6 +187,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-attempts", a.max_attempts, "Attempts of a run before it is failed")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--stuck-seconds", a.stuck_seconds,
+                 "Health says NOT_SERVING while one write holds the store longer than this")
+      ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
   app.add_option("--tls-cert", a.tls_cert, "TLS certificate chain (PEM); with --tls-key")
       ->envname("GRANULAR_TLS_CERT");

@@ -28,8 +28,8 @@ constexpr std::size_t kMaxErrorBytes = 16384;  // FailRun error, progress last_e
 
 grpc::Status bounded(const std::string& value, const std::string& field, std::size_t limit) {
   if (value.size() > limit)
-    return invalid_argument(field, std::to_string(value.size()) + " bytes, more than the limit of " +
-                                       std::to_string(limit));
+    return invalid_argument(field, std::to_string(value.size()) +
+                                       " bytes, more than the limit of " + std::to_string(limit));
   return grpc::Status::OK;
 }
 
@@ -228,7 +228,7 @@ grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext* ctx,
     // before they replace anything (a refused upload leaves the stored file in place).
     const std::optional<db::RunRecord> run = store_.get_run(h.run_id());
     if (!run) return not_found("run", h.run_id());
-    check_artifact(upload->staged_path(), h.kind(), *run);
+    check_artifact(upload->staged_path(), h.kind(), *run, verify_);
     // The lease may have moved on while the bytes travelled: the file replaces the previous
     // version only if the lease is still held, so a worker that lost its run cannot replace the
     // new owner's checkpoint or archive (a refused upload leaves nothing behind). One upload at

@@ -10,6 +10,7 @@
 #include "db/store.hpp"
 #include "granular/v1/service.grpc.pb.h"
 #include "server/access_check.hpp"
+#include "server/archive_verifier.hpp"
 #include "server/artifact_store.hpp"
 #include "server/progress_board.hpp"
 
@@ -44,6 +45,9 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
 
   // Who may call what (server/access_check.hpp); every call is allowed until this is set.
   void set_access(const AccessCheck& access) { access_ = &access; }
+  // How uploaded archives are verified (server/archive_verifier.hpp); in this process until
+  // set. granular-server sets a child process.
+  void set_archive_verifier(ArchiveVerifier verify) { verify_ = std::move(verify); }
 
  private:
   // The run exists, is RUNNING and is leased to this worker; else the status to return.
@@ -56,6 +60,7 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
   ArtifactStore& artifacts_;
   ProgressBoard& board_;
   LeaseSettings lease_;
+  ArchiveVerifier verify_ = in_process_verifier();
   std::mutex commit_mutex_;  // an upload's final lease check, file move and record
 };
 

@@ -31,6 +31,9 @@ granular_unit_tests(access granular_access)
 granular_unit_tests(client granular_client_lib)
 # The server's and the worker's libraries in process (tests/support/in_process_server.hpp).
 granular_unit_tests(server granular_server_lib)
+# The child-process archive check runs the real program.
+target_compile_definitions(server_test PRIVATE GRANULAR_SERVER_BIN="$<TARGET_FILE:granular-server>")
+add_dependencies(server_test granular-server)
 granular_unit_tests(worker granular_worker_lib granular_server_lib)
 # The harness pieces live in bench/ (no library of their own): compiled into their test.
 granular_unit_tests(bench granular_protocol granular_picture tinyxml2::tinyxml2)

@@ -104,6 +104,44 @@ TEST(ArchiveVerify, ADamagedFrameIsNamed) {
   EXPECT_TRUE(contains(msg, "frame 1 (step 20) is not a valid frame")) << msg;
 }
 
+// Replaces a dataset by one of doubles of the given shape (zeros).
+void replace(const std::filesystem::path& path, const char* dataset, std::vector<hsize_t> dims) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  ASSERT_GE(H5Ldelete(f, dataset, H5P_DEFAULT), 0);
+  const hid_t space = dims.empty() ? H5Screate(H5S_SCALAR)
+                                   : H5Screate_simple(int(dims.size()), dims.data(), nullptr);
+  const hid_t d =
+      H5Dcreate2(f, dataset, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Fclose(f);
+}
+
+// Found by fuzz/archive_reader_fuzz: a per-grain dataset of rows wider than the frame's grains
+// was read whole into a buffer of one row per grain (a heap overflow).
+TEST(ArchiveVerify, ADatasetOfAnotherShapeIsRefusedNotReadPastItsBuffer) {
+  TempDir dir;
+  const auto path = write(dir, hand_header(), true, true);
+  replace(path, "/particles/grains/angle/value", {2, 4, 3});
+  std::string msg = archive_error([&] { verify(path); });
+  EXPECT_TRUE(contains(msg,
+                       "'/particles/grains/angle/value' has 12 values per row where 4 are "
+                       "expected"))
+      << msg;
+  TempDir points_dir;
+  const auto points = write(points_dir, hand_header(), true, true);
+  replace(points, "/contacts/point", {8});
+  msg = archive_error([&] { verify(points); });
+  EXPECT_TRUE(contains(msg, "has 1 values per row where 2 are expected")) << msg;
+  TempDir scalar_dir;
+  const auto scalar = write(scalar_dir, hand_header(), true, true);
+  replace(scalar, "/particles/grains/diameter", {});
+  msg = archive_error([&] { verify(scalar); });
+  EXPECT_TRUE(contains(msg, "is a scalar where a table is expected")) << msg;
+}
+
 TEST(ArchiveVerify, StepsOutOfOrderAreNamed) {
   TempDir frames_dir;
   const auto frames = write(frames_dir, hand_header(), true, true);

@@ -1,10 +1,6 @@
 // What the server refuses, and how: INVALID_ARGUMENT with a google.rpc.BadRequest naming the
 // field, NOT_FOUND for unknown ids; the CLI's exit code and message for them; gRPC health.
-#include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
-
-#include <condition_variable>
-#include <mutex>
 
 #include "tests/integration/support/harness.hpp"
 
@@ -223,39 +219,9 @@ TEST_F(BadInputTest, ListQueriesNameTheBadField) {
   }
 }
 
-// grpc.health.v1.Health/Check with the empty service name: SERVING. The health protos are not
-// in the tree, so the call goes through the generic stub with hand-encoded bytes: the request
-// HealthCheckRequest{} is empty, the answer HealthCheckResponse{status: SERVING} is field 1,
-// varint 1.
 TEST_F(BadInputTest, HealthCheckSaysServing) {
   ASSERT_NO_FATAL_FAILURE(start_server());
-  grpc::GenericStub generic(server().channel());
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + 10s);
-  grpc::Slice empty(std::string{});  // a buffer without a slice is no message at all
-  grpc::ByteBuffer request(&empty, 1), response;
-  std::mutex mutex;
-  std::condition_variable done_cv;
-  bool done = false;
-  grpc::Status status;
-  generic.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
-                    [&](grpc::Status s) {
-                      std::lock_guard lock(mutex);
-                      status = std::move(s);
-                      done = true;
-                      done_cv.notify_one();
-                    });
-  {
-    std::unique_lock lock(mutex);
-    ASSERT_TRUE(done_cv.wait_for(lock, 15s, [&] { return done; }));
-  }
-  ASSERT_TRUE(status.ok()) << status.error_message();
-  std::vector<grpc::Slice> slices;
-  ASSERT_TRUE(response.Dump(&slices).ok());
-  std::string bytes;
-  for (const grpc::Slice& s : slices)
-    bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
-  EXPECT_EQ(bytes, std::string("\x08\x01", 2));
+  EXPECT_EQ(health_status(server().channel()), 1);
 }
 
 }  // namespace

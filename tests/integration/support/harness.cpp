@@ -7,9 +7,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <grpcpp/generic/generic_stub.h>
+
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -275,6 +279,38 @@ std::vector<std::string> bad_request_fields(const grpc::Status& status) {
         fields.push_back(v.field());
   }
   return fields;
+}
+
+int health_status(const std::shared_ptr<grpc::Channel>& channel,
+                  std::chrono::milliseconds timeout) {
+  grpc::GenericStub generic(channel);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + timeout);
+  grpc::Slice empty(std::string{});  // a buffer without a slice is no message at all
+  grpc::ByteBuffer request(&empty, 1), response;
+  std::mutex mutex;
+  std::condition_variable done_cv;
+  bool done = false;
+  grpc::Status status;
+  generic.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                    [&](grpc::Status s) {
+                      std::lock_guard lock(mutex);
+                      status = std::move(s);
+                      done = true;
+                      done_cv.notify_one();
+                    });
+  {
+    std::unique_lock lock(mutex);
+    done_cv.wait(lock, [&] { return done; });  // the deadline ends the call
+  }
+  if (!status.ok()) return -1;
+  std::vector<grpc::Slice> slices;
+  if (!response.Dump(&slices).ok()) return -1;
+  std::string bytes;
+  for (const grpc::Slice& s : slices)
+    bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  if (bytes.size() != 2 || bytes[0] != '\x08') return -1;
+  return bytes[1];
 }
 
 // ---- ServiceTest ----------------------------------------------------------------------------

@@ -150,6 +150,13 @@ std::vector<std::vector<std::string>> query_db(const fs::path& db, const std::st
 // The fields of the BadRequest field violations a failed status carries.
 std::vector<std::string> bad_request_fields(const grpc::Status& status);
 
+// grpc.health.v1.Health/Check with the empty service name: the status the server answers
+// (1 SERVING, 2 NOT_SERVING), or -1 when the call fails. The health protos are not in the tree,
+// so the call goes through the generic stub with hand-encoded bytes: the request
+// HealthCheckRequest{} is empty, the answer HealthCheckResponse{status} is field 1, a varint.
+int health_status(const std::shared_ptr<grpc::Channel>& channel,
+                  std::chrono::milliseconds timeout = 10s);
+
 // ---- a fixture: one temp folder, one server, workers, the CLI -------------------------------
 
 class ServiceTest : public ::testing::Test {

@@ -1,0 +1,39 @@
+// How the server verifies an uploaded run archive (archive/verify.hpp) before it keeps it.
+//
+// HDF5 is a large C library, and Debian 12's HDF5 1.10 has memory-safety faults on some damaged
+// files: an archive with four bytes changed made it write 256 KiB past a heap buffer
+// (H5HG_read, reading a variable-length string), found by fuzz/archive_reader_fuzz under
+// AddressSanitizer within a minute. A file that makes the library crash, hang or swell must not
+// take the server down, so granular-server reads an upload in a child process of its own
+// program (`granular-server --verify-archive FILE SECONDS`) with bounded memory and time: the
+// child prints the archive's summary, and any other end (a refusal, a crash, a signal, the time
+// limit) refuses the upload. What this cannot catch is a fault that corrupts memory silently
+// (that overflow does not crash a release build): the server reads stored archives in its own
+// process later (frame queries, results), so only holders of a worker token may upload.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+
+#include "archive/verify.hpp"
+
+namespace granular::server {
+
+// Returns the summary or throws archive::ArchiveError naming why the file is refused.
+using ArchiveVerifier = std::function<archive::ArchiveSummary(const std::filesystem::path&)>;
+
+// archive::verify in the caller's process (tests, tools that trust their files).
+ArchiveVerifier in_process_verifier();
+
+// `program --verify-archive FILE` in a child process, which gets `timeout` of CPU and wall
+// time and 2 GiB of address space. The summary comes back without the steady state.
+ArchiveVerifier child_process_verifier(std::filesystem::path program,
+                                       std::chrono::seconds timeout = std::chrono::seconds(120));
+
+// The child's side, called by granular-server's main for `--verify-archive FILE`: verifies the
+// file, prints its summary (or the refusal) as one JSON object on stdout; returns the exit
+// status, 0 when the archive verified and 1 when it was refused.
+int verify_archive_main(const std::filesystem::path& file, std::chrono::seconds limit);
+
+}  // namespace granular::server
