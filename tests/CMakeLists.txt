@@ -96,3 +96,12 @@ foreach(src ${integration_sources})
   gtest_discover_tests(${name} PROPERTIES LABELS integration TIMEOUT 300
                        RESOURCE_LOCK granular_integration DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The chaos soak (tests/soak/, label "soak"): many tiny runs through random SIGKILLs of workers
+# and the server. The test command runs its reduced size; GRANULAR_SOAK_FULL=1 the full one.
+add_executable(chaos_soak_test soak/chaos_soak_test.cpp)
+target_link_libraries(chaos_soak_test PRIVATE granular_integration_support GTest::gtest_main)
+target_compile_options(chaos_soak_test PRIVATE ${GRANULAR_WARNINGS})
+add_dependencies(chaos_soak_test granular-server granular-worker granular)
+gtest_discover_tests(chaos_soak_test PROPERTIES LABELS soak TIMEOUT 3600
+                     RESOURCE_LOCK granular_integration DISCOVERY_TIMEOUT 60)

@@ -349,8 +349,9 @@ Process& ServiceTest::start_worker(const std::string& id, std::vector<std::strin
 }
 
 Process& ServiceTest::worker(const std::string& id) {
-  for (const auto& w : workers_)
-    if (w->name() == id) return *w;
+  // The latest of that name: a worker started again under its id replaces the killed one.
+  for (auto it = workers_.rbegin(); it != workers_.rend(); ++it)
+    if ((*it)->name() == id) return **it;
   throw std::invalid_argument("no worker " + id);
 }
 

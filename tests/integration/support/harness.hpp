@@ -173,7 +173,7 @@ class ServiceTest : public ::testing::Test {
 
   // `granular-worker serve` with --id `id`, its own --work folder, and `extra` flags.
   Process& start_worker(const std::string& id, std::vector<std::string> extra = {});
-  Process& worker(const std::string& id);
+  Process& worker(const std::string& id);  // the latest started under that id
 
   // Runs the CLI against the server (--server ADDRESS first) and waits for its end.
   CliResult cli(std::vector<std::string> args, std::chrono::milliseconds timeout = 60s);
