@@ -313,9 +313,12 @@ void read_rows(const Ctx& ctx, hid_t dset, const std::string& path, hid_t mem_ty
   // hand-made file) would be read past its end.
   const std::vector<hsize_t> dims = shape(ctx, dset, path);
   hsize_t per_row = 1;
-  for (std::size_t i = 1; i < dims.size(); ++i)
+  bool overflow = false;
+  for (std::size_t i = 1; i < dims.size(); ++i) {
+    overflow = overflow || (dims[i] != 0 && per_row > std::numeric_limits<hsize_t>::max() / dims[i]);
     per_row *= dims[i];
-  if (dims.empty() || per_row != values_per_row)
+  }
+  if (dims.empty() || overflow || per_row != values_per_row)
     ctx.refuse("dataset '" + path + "' has " + std::to_string(per_row) + " values per row where " +
                std::to_string(values_per_row) + " are expected");
   auto [file, mem] = row_spaces(ctx, dset, path, first, rows);

@@ -1,5 +1,6 @@
 #include "archive/verify.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace granular::archive {
@@ -11,6 +12,18 @@ bool is_hex_digest(const std::string& s) {
   for (char c : s)
     if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
   return true;
+}
+
+// A text from the file, quoted when it is printable ASCII of modest length, else described:
+// a refusal must not carry the file's arbitrary bytes on.
+std::string printable(const std::string& s) {
+  const bool plain = s.size() <= 128 && std::all_of(s.begin(), s.end(), [](char c) {
+                       return c >= 0x20 && c < 0x7f;
+                     });
+  if (!plain) return std::string("(").append(std::to_string(s.size())).append(" bytes, not plain text)");
+  std::string quoted(1, '"');
+  quoted.append(s).push_back('"');
+  return quoted;
 }
 
 }  // namespace
@@ -25,7 +38,7 @@ ArchiveSummary verify(const std::filesystem::path& path) {
   s.frames = r.frame_count();
   s.grains = r.grain_count();
   if (!is_hex_digest(s.header.params_hash))
-    refuse("params_hash \"" + s.header.params_hash + "\" is not 64 lowercase hex digits");
+    refuse("params_hash " + printable(s.header.params_hash) + " is not 64 lowercase hex digits");
   if (s.header.particles <= 0)
     refuse("the header's particle count is " + std::to_string(s.header.particles));
   if (s.frames > 0 && s.grains != static_cast<std::size_t>(s.header.particles))

@@ -246,22 +246,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Base& b = base();
   (void)objects();
   fs::copy_file(b.valid, b.file, fs::copy_options::overwrite_existing);
-  {
-    H5E_BEGIN_TRY {
-      const hid_t f = H5Fopen(b.file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-      if (f < 0) return 0;
-      for (std::size_t k = 0; k + 12 <= size && k < 12 * 16; k += 12) {
-        Edit e;
-        e.op = data[k];
-        e.pick = data[k + 1];
-        std::memcpy(&e.index, data + k + 2, 2);
-        std::memcpy(&e.value, data + k + 4, 8);
-        apply(f, e);
-      }
-      H5Fclose(f);
+  bool opened = false;
+  H5E_BEGIN_TRY {
+    const hid_t f = H5Fopen(b.file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    opened = f >= 0;
+    for (std::size_t k = 0; opened && k + 12 <= size && k < 12 * 16; k += 12) {
+      Edit e;
+      e.op = data[k];
+      e.pick = data[k + 1];
+      std::memcpy(&e.index, data + k + 2, 2);
+      std::memcpy(&e.value, data + k + 4, 8);
+      apply(f, e);
     }
-    H5E_END_TRY;
+    if (opened) H5Fclose(f);
   }
+  H5E_END_TRY;
+  if (!opened) return 0;
   try {
     (void)granular::archive::verify(b.file);
   } catch (const granular::archive::ArchiveError&) {

@@ -1,5 +1,6 @@
 // SimpleShear's checkpoint: everything needed to continue a run bit for bit, the world included.
 #include <cstddef>
+#include <cstdio>
 #include <cstring>
 #include <istream>
 #include <limits>
@@ -39,19 +40,31 @@ void get(std::istream& i, T& v, std::size_t bytes = sizeof(T)) {
   if (!i) throw std::runtime_error("shear checkpoint: truncated");
 }
 
+// A value of the identity in a message: doubles to the last digit.
+template <class T>
+std::string shown(const T& v) {
+  if constexpr (std::is_floating_point_v<T>) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", double(v));
+    return buf;
+  } else {
+    return std::to_string(v);
+  }
+}
+
 // The fields that identify the run a checkpoint belongs to.
 template <class F>
 void identity(const RunParams& p, F&& f) {
-  f(p.particles);
-  f(p.seed);
-  f(p.size_span);
-  f(p.lambda_min);
-  f(p.lambda_max);
-  f(p.time_step);
-  f(p.inertial_number);
-  f(p.pressure);
-  f(p.friction);
-  f(p.wall_friction);
+  f("particles", p.particles);
+  f("seed", p.seed);
+  f("size_span", p.size_span);
+  f("lambda_min", p.lambda_min);
+  f("lambda_max", p.lambda_max);
+  f("time_step", p.time_step);
+  f("inertial_number", p.inertial_number);
+  f("pressure", p.pressure);
+  f("friction", p.friction);
+  f("wall_friction", p.wall_friction);
 }
 
 }  // namespace
@@ -59,7 +72,7 @@ void identity(const RunParams& p, F&& f) {
 void SimpleShear::save_checkpoint(std::ostream& out) const {
   out.write(kMagic, sizeof kMagic);
   put(out, kVersion);
-  identity(params_, [&](const auto& v) { put(out, v); });
+  identity(params_, [&](const char*, const auto& v) { put(out, v); });
   put(out, bottom_);
   put(out, top_);
   put(out, bottom_wall_);
@@ -94,13 +107,15 @@ std::uint32_t read_header(std::istream& in, const RunParams& params) {
   get(in, version);
   if (version < 1 || version > kVersion)
     throw std::runtime_error("shear checkpoint: unsupported version " + std::to_string(version));
-  bool same = true;
-  identity(params, [&](const auto& expected) {
+  std::string differs;
+  identity(params, [&](const char* name, const auto& expected) {
     std::remove_cvref_t<decltype(expected)> v{};
     get(in, v);
-    if (std::memcmp(&v, &expected, sizeof v) != 0) same = false;
+    if (differs.empty() && std::memcmp(&v, &expected, sizeof v) != 0)
+      differs = std::string(name) + " " + shown(v) + " where the run has " + shown(expected);
   });
-  if (!same) throw std::runtime_error("shear checkpoint: made for other run parameters");
+  if (!differs.empty())
+    throw std::runtime_error("shear checkpoint: made for other run parameters (" + differs + ")");
   return version;
 }
 

@@ -26,10 +26,14 @@ using ArchiveVerifier = std::function<archive::ArchiveSummary(const std::filesys
 // archive::verify in the caller's process (tests, tools that trust their files).
 ArchiveVerifier in_process_verifier();
 
-// `program --verify-archive FILE` in a child process, which gets `timeout` of CPU and wall
-// time and 2 GiB of address space. The summary comes back without the steady state.
+// `program --verify-archive FILE SECONDS` in a child process, which gets `timeout` (and one
+// second more per 8 MiB of file) of CPU and wall time and 2 GiB of address space; at most
+// `concurrent` children run at once. The summary comes back without the steady state. A child
+// that runs out of time, or that cannot be started, throws Unavailable (rpc_status.hpp: the
+// worker sends the file again later); a child that crashes refuses the file.
 ArchiveVerifier child_process_verifier(std::filesystem::path program,
-                                       std::chrono::seconds timeout = std::chrono::seconds(120));
+                                       std::chrono::seconds timeout = std::chrono::seconds(120),
+                                       int concurrent = 2);
 
 // The child's side, called by granular-server's main for `--verify-archive FILE`: verifies the
 // file, prints its summary (or the refusal) as one JSON object on stdout; returns the exit

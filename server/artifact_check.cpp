@@ -7,6 +7,7 @@
 
 #include "protocol/simple_shear.hpp"
 #include "study/study_error.hpp"
+#include "protocol/run_params.hpp"
 #include "study/study_runs.hpp"
 
 namespace granular::server {
@@ -17,6 +18,17 @@ std::string show(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
+}
+
+// The run's parameters from the store. A stored text that does not hash to its run's hash is
+// the server's fault, not the upload's: std::runtime_error (INTERNAL), never a refusal.
+RunParams params_of(const db::RunRecord& run) {
+  try {
+    return canonical_run_params(run.params_text, run.params_hash);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("the stored parameters of run " + run.id + " are damaged: " +
+                             e.what());
+  }
 }
 
 void check_archive(const std::filesystem::path& file, const db::RunRecord& run,
@@ -31,12 +43,31 @@ void check_archive(const std::filesystem::path& file, const db::RunRecord& run,
     throw StudyError("archive", "the archive is of run parameters " + s.header.params_hash +
                                     ", run " + run.id + " has " + run.params_hash);
   if (s.header.params_text != run.params_text)
-    throw StudyError("archive", "the archive's parameter text is not run " + run.id +
-                                    "'s, although the hashes agree");
+    throw StudyError("archive", "the archive's parameter text (" +
+                                    std::to_string(s.header.params_text.size()) +
+                                    " bytes) is not run " + run.id + "'s (" +
+                                    std::to_string(run.params_text.size()) +
+                                    " bytes), although the hashes agree");
+  // The header's copies of the parameters must be the run's too: frame queries and tools read
+  // them (the frames' grain count is checked against `particles` by archive::verify).
+  const RunParams p = params_of(run);
+  const auto differs = [&](const std::string& field, const std::string& got,
+                           const std::string& want) {
+    throw StudyError("archive", "the archive's header has " + field + " " + got + ", run " +
+                                    run.id + " has " + want);
+  };
+  if (s.header.particles != p.particles)
+    differs("particles", std::to_string(s.header.particles), std::to_string(p.particles));
+  if (s.header.seed != p.seed)
+    differs("seed", std::to_string(s.header.seed), std::to_string(p.seed));
+  if (!(s.header.size_span == p.size_span))
+    differs("size_span", show(s.header.size_span), show(p.size_span));
+  if (s.header.shape_case != to_string(p.shape_case))
+    differs("case", "\"" + s.header.shape_case + "\"", std::string("\"") + to_string(p.shape_case) + "\"");
 }
 
 void check_checkpoint(const std::filesystem::path& file, const db::RunRecord& run) {
-  const RunParams params = canonical_run_params(run.params_text, run.params_hash);
+  const RunParams params = params_of(run);
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read the uploaded checkpoint " + file.string());
   try {
@@ -70,10 +101,13 @@ void check_artifact(const std::filesystem::path& file, const std::string& kind,
 }
 
 void check_result_against_archive(const v1::RunResult& result,
-                                  const std::filesystem::path& archive) {
+                                  const std::filesystem::path& archive_file) {
+  // The record says the file is there: its absence is the server's fault.
+  if (!std::filesystem::exists(archive_file))
+    throw std::runtime_error("the recorded archive " + archive_file.string() + " is missing");
   std::optional<SteadyState> steady;
   try {
-    const archive::Reader r = archive::Reader::open(archive);
+    const archive::Reader r = archive::Reader::open(archive_file);
     if (!r.complete())
       throw StudyError("archive",
                        "the run's archive is not complete: upload the finished "

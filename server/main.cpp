@@ -89,7 +89,9 @@ int serve(const Args& a) {
   studies.set_access(access_check);
   workers.set_access(access_check);
   // Uploaded archives are read in a child process of this program (server/archive_verifier.hpp).
-  workers.set_archive_verifier(server::child_process_verifier(fs::read_symlink("/proc/self/exe")));
+  // /proc/self/exe, not the path it names: the running program, even once an upgrade has
+  // replaced or removed its file.
+  workers.set_archive_verifier(server::child_process_verifier("/proc/self/exe"));
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

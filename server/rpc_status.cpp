@@ -71,6 +71,9 @@ grpc::Status status_of_current(const std::string& field_prefix) {
     return failed_precondition("STATE", "", e.what());
   } catch (const db::Busy& e) {
     return grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what());
+  } catch (const Unavailable& e) {
+    spdlog::warn("{}", e.what());
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what());
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     return grpc::Status(grpc::StatusCode::INTERNAL, e.what());

@@ -5,15 +5,23 @@
 //   db::NotFound                        NOT_FOUND + ResourceInfo
 //   db::LeaseLost                       FAILED_PRECONDITION + PreconditionFailure "LEASE"
 //   db::Conflict                        FAILED_PRECONDITION + PreconditionFailure "STATE"
-//   db::Busy                            UNAVAILABLE (the client retries)
+//   db::Busy, server::Unavailable       UNAVAILABLE (the client retries)
 //   anything else                       INTERNAL, logged
 #pragma once
 
 #include <grpcpp/grpcpp.h>
 
+#include <stdexcept>
 #include <string>
 
 namespace granular::server {
+
+// Work the server could not do now (a check that ran out of time under load, no process to run
+// it in): nothing is wrong with the request, and the same call may succeed later.
+class Unavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 grpc::Status invalid_argument(const std::string& field, const std::string& description);
 grpc::Status not_found(const std::string& type, const std::string& name);

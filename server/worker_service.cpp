@@ -291,7 +291,8 @@ grpc::Status WorkerServiceImpl::CompleteRun(grpc::ServerContext* ctx,
     return denied;
   try {
     if (auto s = need(req->worker_id(), "worker_id"); !s.ok()) return s;
-    if (!store_.get_run(req->run_id())) return not_found("run", req->run_id());
+    // A worker that lost the run hears so first, not about its result.
+    if (auto s = check_lease(req->run_id(), req->worker_id()); !s.ok()) return s;
     check_result(req->result());  // nothing out of range is stored, or reused by another study
     // Nor anything that the run's archive does not back.
     const std::optional<db::Artifact> archive = store_.get_artifact(req->run_id(), "archive");

@@ -114,7 +114,15 @@ class Reporter {
         // A cancelled run is no longer ours: its uploads would be refused as from a worker
         // without the lease, and the run would read as lost instead of cancelled.
         for (auto& [kind, path] : uploads) {
-          if (!cancelled_) link_.upload(run_id_, kind, path);
+          try {
+            if (!cancelled_) link_.upload(run_id_, kind, path);
+          } catch (const RpcError& e) {
+            // The server refused the file itself (server/artifact_check.hpp): sending it again
+            // would be refused again. The run goes on; its final archive decides its end.
+            if (e.code != grpc::StatusCode::INVALID_ARGUMENT) throw;
+            spdlog::error("run {}: the server refused its {} (dropped): {}", run_id_, kind,
+                          e.what());
+          }
           fs::remove(path);
         }
         uploads.clear();

@@ -55,6 +55,7 @@ TEST_F(HeavyStudyTest, ReadsAnswerAndHealthSaysNotServingWhileAHugeSubmitHoldsTh
   int reads_while_held = 0, failed_reads = 0;
   std::vector<double> latencies;
   while (submitting) {
+    const int health_before = health_status(server().channel());
     const auto start = std::chrono::steady_clock::now();
     v1::ListStudiesRequest list;
     v1::ListStudiesResponse studies;
@@ -66,9 +67,9 @@ TEST_F(HeavyStudyTest, ReadsAnswerAndHealthSaysNotServingWhileAHugeSubmitHoldsTh
     latencies.push_back(seconds_since(start));
     const int health = health_status(server().channel());
     if (!ok) ++failed_reads;
-    // Reads that answered while health said the store was held: they did not wait for it.
-    if (ok && health == 2 && submitting) ++reads_while_held;
-    not_serving = not_serving || health == 2;
+    // Reads made while health said the store was held, before and after: they did not wait.
+    if (ok && health_before == 2 && health == 2 && submitting) ++reads_while_held;
+    not_serving = not_serving || health == 2 || health_before == 2;
     std::this_thread::sleep_for(50ms);
   }
   submitter.join();

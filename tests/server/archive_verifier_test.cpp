@@ -1,12 +1,13 @@
 // The child-process archive check (server/archive_verifier.hpp): the summary comes back from
-// the real program; a refusal, a crash, a hang or an answer that is not a summary refuse the
-// file, naming why, and never reach the caller as anything but ArchiveError.
+// the real program; a refusal, a crash or an answer that is not a summary refuse the file
+// (ArchiveError, naming why); a check out of time is Unavailable (the upload may come again).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
 #include <fstream>
 
 #include "server/archive_verifier.hpp"
+#include "server/rpc_status.hpp"
 #include "tests/support/archive_fixtures.hpp"
 
 namespace granular::server {
@@ -41,6 +42,16 @@ TEST(ArchiveVerifier, TheRealProgramSummarisesASoundArchiveAndRefusesGarbage) {
   const archive::ArchiveSummary s = verify(archive);
   EXPECT_EQ(s.header.params_hash, hand_header().params_hash);
   EXPECT_EQ(s.header.params_text, hand_header().params_text);  // 100 kB: the pipe is drained
+  // Every header field crosses, as archive::verify gives it (the server compares them).
+  const archive::ArchiveHeader& h = s.header;
+  const archive::ArchiveHeader want = hand_header();
+  EXPECT_EQ(h.software_version, want.software_version);
+  EXPECT_EQ(h.study_json, want.study_json);  // UTF-8 beyond ASCII
+  EXPECT_EQ(h.run_name, want.run_name);
+  EXPECT_EQ(h.particles, want.particles);
+  EXPECT_EQ(h.size_span, want.size_span);
+  EXPECT_EQ(h.seed, want.seed);  // the largest uint64
+  EXPECT_EQ(h.shape_case, want.shape_case);
   EXPECT_EQ(s.frames, 1u);
   EXPECT_EQ(s.grains, 4u);
   EXPECT_FALSE(s.complete);
@@ -60,13 +71,22 @@ TEST(ArchiveVerifier, ACrashAHangOrNoSummaryRefusesTheFile) {
   std::string msg = archive_error([&] { crash(file); });
   EXPECT_TRUE(contains(msg, "killed by signal 11")) << msg;
 
+  // Out of time: not the file's fault (a loaded server), so the upload may come again.
   TempDir hang_dir;
   const auto hang =
       child_process_verifier(script(hang_dir, "exec sleep 60"), std::chrono::seconds(1));
   const auto start = std::chrono::steady_clock::now();
-  msg = archive_error([&] { hang(file); });
-  EXPECT_TRUE(contains(msg, "took longer than 1 s")) << msg;
+  try {
+    hang(file);
+    ADD_FAILURE() << "a hanging check passed";
+  } catch (const Unavailable& e) {
+    EXPECT_TRUE(contains(e.what(), "took longer than 1 s")) << e.what();
+  }
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30)) << "not killed";
+  TempDir alarm_dir;
+  const auto alarm =
+      child_process_verifier(script(alarm_dir, "kill -ALRM $$"), std::chrono::seconds(5));
+  EXPECT_THROW(alarm(file), Unavailable) << "the child's own time limit is a timeout too";
 
   TempDir talk_dir;
   const auto talk =

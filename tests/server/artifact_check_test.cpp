@@ -93,10 +93,10 @@ TEST_F(ArtifactCheck, OnlyThisRunsArchiveReplacesTheStoredOne) {
 TEST_F(ArtifactCheck, OnlyACheckpointOfThisRunsParametersIsKept) {
   const std::string mine = testing::checkpoint_bytes(mine_, "first");
   ASSERT_TRUE(upload("checkpoint", mine).ok());
-  expect_refused(upload("checkpoint", "GRNSHEAR but nothing else"), "checkpoint");
+  expect_refused(upload("checkpoint", "GRNSHEAR but nothing else"), "unsupported version");
   expect_refused(upload("checkpoint", std::string(100, '\0')), "not a granular shear checkpoint");
   expect_refused(upload("checkpoint", testing::checkpoint_bytes(other_)),
-                 "made for other run parameters");
+                 "made for other run parameters (seed 2 where the run has 1)");
   expect_refused(upload("checkpoint", testing::archive_bytes(mine_, {})),
                  "not a granular shear checkpoint");
   EXPECT_EQ(stored("checkpoint"), mine);

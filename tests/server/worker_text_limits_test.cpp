@@ -38,6 +38,12 @@ TEST(WorkerTextLimits, LongTextIsRefusedNamingTheFieldAndNothingIsStored) {
     expect_refused(stub.RegisterWorker(&ctx, reg, &reg_resp), "host", "256");
   }
   reg.set_host("node-1");
+  reg.set_software_version(std::string(257, 'v'));
+  {
+    grpc::ClientContext ctx;
+    expect_refused(stub.RegisterWorker(&ctx, reg, &reg_resp), "software_version", "256");
+  }
+  reg.set_software_version("1.0");
   {
     grpc::ClientContext ctx;
     ASSERT_TRUE(stub.RegisterWorker(&ctx, reg, &reg_resp).ok());
@@ -63,11 +69,28 @@ TEST(WorkerTextLimits, LongTextIsRefusedNamingTheFieldAndNothingIsStored) {
     expect_refused(stub.Heartbeat(&ctx, beat, &beat_resp), "progress.phase", "256");
   }
   beat.mutable_progress()->set_phase("shearing");
+  beat.mutable_progress()->set_name(std::string(257, 'n'));
+  {
+    grpc::ClientContext ctx;
+    expect_refused(stub.Heartbeat(&ctx, beat, &beat_resp), "progress.name", "256");
+  }
+  beat.mutable_progress()->set_name("");
   beat.mutable_progress()->set_last_error(std::string(16385, 'e'));
   {
     grpc::ClientContext ctx;
     expect_refused(stub.Heartbeat(&ctx, beat, &beat_resp), "progress.last_error", "16384");
   }
+  // Rows carry progress too, and the same bounds; nothing of a refused report is stored.
+  v1::ReportMetricsRequest report;
+  report.set_worker_id("w1");
+  report.set_run_id(run);
+  report.add_rows()->set_step(10);
+  report.mutable_progress()->set_phase(std::string(300, 'p'));
+  {
+    grpc::ClientContext ctx;
+    expect_refused(stub.ReportMetrics(&ctx, report, &beat_resp), "progress.phase", "256");
+  }
+  EXPECT_TRUE(server.store().series(run).empty());
 
   v1::FailRunRequest fail;
   fail.set_worker_id("w1");

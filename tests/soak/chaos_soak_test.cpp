@@ -125,8 +125,13 @@ TEST_F(ChaosSoak, EveryRunSucceedsOnceWithWholeArchivesAndSeriesThroughRandomKil
     const std::vector<SeriesRow> archived = archive::Reader::open(artifact[0][0]).series();
     ASSERT_EQ(archived.size(), rows.size());
     for (std::size_t i = 0; i < rows.size(); ++i) {
-      EXPECT_EQ(archived[i].step, rows[i].step()) << "row " << i;
-      EXPECT_EQ(archived[i].q_over_p, rows[i].q_over_p()) << "row " << i;
+      SCOPED_TRACE("row " + std::to_string(i));
+      EXPECT_EQ(archived[i].step, rows[i].step());
+      EXPECT_EQ(archived[i].strain, rows[i].strain());
+      EXPECT_EQ(archived[i].q_over_p, rows[i].q_over_p());
+      EXPECT_EQ(archived[i].solid_fraction, rows[i].solid_fraction());
+      EXPECT_EQ(archived[i].coordination, rows[i].coordination());
+      EXPECT_EQ(archived[i].nlgs_iterations, rows[i].nlgs_iterations());
     }
   }
   std::printf("chaos soak: %d attempts for %d runs\n", attempts, runs);
