@@ -44,6 +44,7 @@ find_package(OpenSSL REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(gRPC CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
 
 # The libraries from the bottom up; each folder links only what lies below it
 # (docs/architecture.md).

@@ -82,6 +82,7 @@ int Store::expire_leases_locked(std::int64_t now_ms) {
       spdlog::warn("run {}: lease of worker {} expired on the last attempt; FAILED", e.id, e.owner);
     }
   }
+  leases_expired_ += static_cast<std::int64_t>(expired.size());
   return static_cast<int>(expired.size());
 }
 

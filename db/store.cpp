@@ -239,3 +239,54 @@ RunCounts Store::count_runs_by_state() {
 }
 
 }  // namespace granular::db
+
+namespace granular::db {
+
+StoreGauges Store::gauges(std::int64_t now_ms, std::int64_t expiring_ms, std::int64_t seen_ms) {
+  ReadAccess read = read_access();
+  Database& db = read.db;
+  Transaction tx(db, TxMode::Deferred);  // one snapshot for every number
+  StoreGauges g;
+  {
+    auto q = db.query("SELECT state, count(*) FROM studies GROUP BY state");
+    while (q->step()) {
+      const std::string state = q->text(0);
+      const std::int64_t n = q->int64(1);
+      if (state == "QUEUED") g.studies_queued = n;
+      else if (state == "RUNNING") g.studies_running = n;
+      else if (state == "SUCCEEDED") g.studies_succeeded = n;
+      else if (state == "FAILED") g.studies_failed = n;
+      else if (state == "CANCELLED") g.studies_cancelled = n;
+    }
+  }
+  {
+    auto q = db.query(
+        "SELECT coalesce(sum(n_queued), 0), coalesce(sum(n_running), 0), "
+        "coalesce(sum(n_succeeded), 0), coalesce(sum(n_failed), 0), "
+        "coalesce(sum(n_cancelled), 0) FROM studies");
+    if (q->step()) {
+      g.runs.queued = q->int64(0);
+      g.runs.running = q->int64(1);
+      g.runs.succeeded = q->int64(2);
+      g.runs.failed = q->int64(3);
+      g.runs.cancelled = q->int64(4);
+    }
+  }
+  const auto one = [&](const char* sql, std::int64_t& out, auto... args) {
+    auto q = db.query(sql, args...);
+    if (q->step()) out = q->int64(0);
+  };
+  one("SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE r.state = 'QUEUED' "
+      "AND r.reused_from IS NULL AND s.cancel_requested = 0",
+      g.claimable);
+  one("SELECT count(*) FROM runs WHERE state = 'RUNNING' AND lease_expires_at < ?",
+      g.leases_expiring, now_ms + expiring_ms);
+  one("SELECT count(*) FROM workers WHERE last_seen >= ?", g.workers_seen, now_ms - seen_ms);
+  one("SELECT count(*) FROM workers", g.workers_known);
+  one("SELECT count(*) FROM artifacts", g.artifacts);
+  one("SELECT coalesce(sum(size), 0) FROM artifacts", g.artifact_bytes);
+  tx.commit();
+  return g;
+}
+
+}  // namespace granular::db

@@ -3,7 +3,7 @@
 //
 // Thread safety: one Store may be shared by threads. The methods that write lock the writer's
 // connection; the methods that only read (get_*, list_*, series, result, results_of_study,
-// count_runs_by_state, find_run_by_name) have a connection of their own: in WAL mode a reader
+// count_runs_by_state, gauges, find_run_by_name) have a connection of their own: in WAL mode a reader
 // sees the last committed state and never waits for a writer, so a submit of 100 000 runs does
 // not hold up lists and lookups. Several Stores, in threads or processes, may also open the
 // same file: every write is one BEGIN IMMEDIATE transaction, so SQLite's file lock serialises
@@ -68,6 +68,11 @@ class Store {
   std::optional<RunRecord> find_run_by_name(const std::string& study_id, const std::string& name);
   // Runs per state over every study.
   RunCounts count_runs_by_state();
+  // The gauges of the server's metrics, in one read transaction: leases ending before
+  // now + expiring_ms, workers last seen after now - seen_ms.
+  StoreGauges gauges(std::int64_t now_ms, std::int64_t expiring_ms, std::int64_t seen_ms);
+  // Leases expired (by the sweeper or by a claim) since this Store was opened.
+  std::int64_t leases_expired_total() const { return leases_expired_.load(); }
 
   // ---- workers and the queue ---------------------------------------------------------------
 
@@ -177,6 +182,7 @@ class Store {
   std::mutex read_mutex_;
   std::unique_ptr<Database> reader_;
   std::atomic<std::int64_t> write_since_ms_{0};
+  std::atomic<std::int64_t> leases_expired_{0};
   std::mt19937_64 rng_;
 };
 

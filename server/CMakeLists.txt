@@ -6,17 +6,23 @@ add_library(granular_server_lib STATIC
   artifact_check.cpp
   artifact_store.cpp
   frame_queries.cpp
+  metrics.cpp
+  metrics_http.cpp
   progress_board.cpp
   proto_mapping.cpp
   result_check.cpp
+  rpc_stats.cpp
   rpc_status.cpp
   study_service.cpp
   worker_service.cpp
 )
 target_include_directories(granular_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+# cpp-httplib (Debian's libcpp-httplib-dev) serves the metrics' HTTP endpoint.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(granular_server_lib PUBLIC
   granular_study granular_db granular_archive granular_picture granular_access
-  gRPC::grpc++ nlohmann_json::nlohmann_json spdlog::spdlog)
+  gRPC::grpc++ nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE PkgConfig::HTTPLIB)
 target_compile_options(granular_server_lib PRIVATE ${GRANULAR_WARNINGS})
 
 add_executable(granular-server main.cpp)

@@ -25,6 +25,9 @@
 #include "server/archive_verifier.hpp"
 #include "server/artifact_store.hpp"
 #include "server/clock.hpp"
+#include "server/metrics.hpp"
+#include "server/metrics_http.hpp"
+#include "server/rpc_stats.hpp"
 #include "server/progress_board.hpp"
 #include "server/study_service.hpp"
 #include "server/worker_service.hpp"
@@ -49,6 +52,7 @@ struct Args {
   double heartbeat_seconds = 5.0;
   int max_attempts = 3;
   double stuck_seconds = 5.0;
+  std::string metrics_listen, metrics_port_file;
   std::string tls_cert, tls_key, tokens;
   bool insecure = false;
 };
@@ -92,6 +96,15 @@ int serve(const Args& a) {
   // /proc/self/exe, not the path it names: the running program, even once an upgrade has
   // replaced or removed its file.
   workers.set_archive_verifier(server::child_process_verifier("/proc/self/exe"));
+  // The metrics endpoint is refused beyond loopback unless --insecure: it names studies, runs
+  // and workers, and has neither TLS nor tokens (put a proxy in front to publish it).
+  if (!a.metrics_listen.empty() && !access::is_loopback(a.metrics_listen) && !a.insecure) {
+    spdlog::error("refusing to serve metrics on {}: it is not a loopback address, and /metrics "
+                  "has no TLS or tokens (give --insecure to serve it there anyway)",
+                  a.metrics_listen);
+    return 2;
+  }
+  server::RpcStats rpc_stats;
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -105,6 +118,9 @@ int serve(const Args& a) {
   builder.SetMaxReceiveMessageSize(4 << 20);
   builder.RegisterService(&studies);
   builder.RegisterService(&workers);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(rpc_stats.interceptor_factory());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     spdlog::error("cannot listen on {}", a.listen);
@@ -120,6 +136,35 @@ int serve(const Args& a) {
     const fs::path tmp = a.port_file + ".tmp";
     std::ofstream(tmp) << port << "\n";
     fs::rename(tmp, a.port_file);
+  }
+
+  // /metrics (server/metrics.hpp): the store's gauges from its reader connection, so a
+  // scrape answers even while a write holds the store.
+  std::unique_ptr<server::MetricsHttp> metrics;
+  if (!a.metrics_listen.empty()) {
+    metrics = std::make_unique<server::MetricsHttp>([&] {
+      server::MetricsInput in;
+      const std::int64_t now = server::now_ms();
+      in.store = store.gauges(now, 2 * lease.heartbeat.count(), lease.lease.count());
+      in.leases_expired_total = store.leases_expired_total();
+      in.rpcs = rpc_stats.snapshot();
+      in.running = board.all();
+      std::error_code ec;
+      for (const char* suffix : {"", "-wal"}) {
+        const auto bytes = fs::file_size(data / (std::string("granular.db") + suffix), ec);
+        if (!ec) in.store_file_bytes += static_cast<std::int64_t>(bytes);
+      }
+      in.write_held_ms = store.write_held_ms();
+      return server::metrics_text(in);
+    });
+    const int metrics_port = metrics->start(a.metrics_listen);
+    spdlog::info("metrics on http://{}:{}/metrics",
+                 a.metrics_listen.substr(0, a.metrics_listen.rfind(':')), metrics_port);
+    if (!a.metrics_port_file.empty()) {
+      const fs::path tmp = a.metrics_port_file + ".tmp";
+      std::ofstream(tmp) << metrics_port << "\n";
+      fs::rename(tmp, a.metrics_port_file);
+    }
   }
 
   // Leases of dead workers expire here, even when no worker is claiming.
@@ -162,6 +207,7 @@ int serve(const Args& a) {
   server->Shutdown(std::chrono::system_clock::now() + 2s);
   sweeper.join();
   watchdog.join();
+  metrics.reset();
   return 0;
 }
 
@@ -194,6 +240,11 @@ int main(int argc, char** argv) {
                  "Health says NOT_SERVING while one write holds the store longer than this")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
+  app.add_option("--metrics-listen", a.metrics_listen,
+                 "Serve the metrics (Prometheus text) at http://HOST:PORT/metrics (port 0: any "
+                 "free port); off unless given");
+  app.add_option("--metrics-port-file", a.metrics_port_file,
+                 "Write the metrics port to this file");
   app.add_option("--tls-cert", a.tls_cert, "TLS certificate chain (PEM); with --tls-key")
       ->envname("GRANULAR_TLS_CERT");
   app.add_option("--tls-key", a.tls_key, "TLS private key (PEM)")->envname("GRANULAR_TLS_KEY");

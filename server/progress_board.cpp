@@ -16,6 +16,15 @@ void ProgressBoard::forget(const std::string& run_id) {
   changed_.notify_all();
 }
 
+std::vector<v1::RunProgress> ProgressBoard::all() const {
+  std::lock_guard lock(mutex_);
+  std::vector<v1::RunProgress> out;
+  out.reserve(progress_.size());
+  for (const auto& [id, p] : progress_)
+    out.push_back(p);
+  return out;
+}
+
 std::optional<v1::RunProgress> ProgressBoard::get(const std::string& run_id) const {
   std::lock_guard lock(mutex_);
   auto it = progress_.find(run_id);

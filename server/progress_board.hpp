@@ -10,6 +10,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "granular/v1/service.pb.h"
 
@@ -20,6 +21,8 @@ class ProgressBoard {
   void update(const std::string& run_id, const v1::RunProgress& progress);
   void forget(const std::string& run_id);
   std::optional<v1::RunProgress> get(const std::string& run_id) const;
+  // Every run on the board, by run id.
+  std::vector<v1::RunProgress> all() const;
   // A counter bumped by every change (of the board or, through touch(), of the store).
   std::uint64_t version() const;
   void touch();

@@ -84,6 +84,9 @@ target_compile_definitions(granular_integration_support PUBLIC
   GRANULAR_WORKER_BIN="$<TARGET_FILE:granular-worker>"
   GRANULAR_CLIENT_BIN="$<TARGET_FILE:granular>")
 target_compile_options(granular_integration_support PRIVATE ${GRANULAR_WARNINGS})
+# The metrics test reads /metrics over HTTP with cpp-httplib's client.
+pkg_check_modules(TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(granular_integration_support PUBLIC PkgConfig::TEST_HTTPLIB)
 add_dependencies(granular_integration_support granular-server granular-worker granular)
 
 file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)

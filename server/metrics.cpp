@@ -1,0 +1,163 @@
+#include "server/metrics.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+namespace granular::server {
+
+namespace {
+
+const char* code_name(int code) {
+  static const char* names[] = {"OK",
+                                "CANCELLED",
+                                "UNKNOWN",
+                                "INVALID_ARGUMENT",
+                                "DEADLINE_EXCEEDED",
+                                "NOT_FOUND",
+                                "ALREADY_EXISTS",
+                                "PERMISSION_DENIED",
+                                "RESOURCE_EXHAUSTED",
+                                "FAILED_PRECONDITION",
+                                "ABORTED",
+                                "OUT_OF_RANGE",
+                                "UNIMPLEMENTED",
+                                "INTERNAL",
+                                "UNAVAILABLE",
+                                "DATA_LOSS",
+                                "UNAUTHENTICATED"};
+  return code >= 0 && code < int(std::size(names)) ? names[code] : "UNKNOWN";
+}
+
+// Numbers as the text format reads them: integers plainly, doubles to round-trip.
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+class Writer {
+ public:
+  void family(const char* name, const char* type, const char* help) {
+    out_ << "# HELP " << name << ' ' << help << '\n' << "# TYPE " << name << ' ' << type << '\n';
+  }
+  void sample(const std::string& name, const std::string& labels, const std::string& value) {
+    out_ << name;
+    if (!labels.empty()) out_ << '{' << labels << '}';
+    out_ << ' ' << value << '\n';
+  }
+  void sample(const std::string& name, const std::string& labels, std::int64_t value) {
+    sample(name, labels, std::to_string(value));
+  }
+  std::string text() const { return out_.str(); }
+
+ private:
+  std::ostringstream out_;
+};
+
+std::string label(const char* key, const std::string& value) {
+  return std::string(key) + "=\"" + label_value(value) + "\"";
+}
+
+}  // namespace
+
+std::string label_value(const std::string& value) {
+  std::string out;
+  out.reserve(value.size());
+  for (char c : value) {
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '"')
+      out += "\\\"";
+    else if (c == '\n')
+      out += "\\n";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string metrics_text(const MetricsInput& in) {
+  Writer w;
+  const db::StoreGauges& g = in.store;
+
+  w.family("granular_studies", "gauge", "Studies by state.");
+  const std::pair<const char*, std::int64_t> studies[] = {{"QUEUED", g.studies_queued},
+                                                           {"RUNNING", g.studies_running},
+                                                           {"SUCCEEDED", g.studies_succeeded},
+                                                           {"FAILED", g.studies_failed},
+                                                           {"CANCELLED", g.studies_cancelled}};
+  for (const auto& [state, n] : studies)
+    w.sample("granular_studies", label("state", state), n);
+
+  w.family("granular_runs", "gauge", "Runs by state, over every study.");
+  const std::pair<const char*, std::int64_t> runs[] = {{"QUEUED", g.runs.queued},
+                                                        {"RUNNING", g.runs.running},
+                                                        {"SUCCEEDED", g.runs.succeeded},
+                                                        {"FAILED", g.runs.failed},
+                                                        {"CANCELLED", g.runs.cancelled}};
+  for (const auto& [state, n] : runs)
+    w.sample("granular_runs", label("state", state), n);
+
+  w.family("granular_queue_depth", "gauge",
+           "Queued runs a worker may claim now (not waiting on an identical run, study not "
+           "cancelled).");
+  w.sample("granular_queue_depth", "", g.claimable);
+  w.family("granular_workers_connected", "gauge", "Workers heard from within one lease period.");
+  w.sample("granular_workers_connected", "", g.workers_seen);
+  w.family("granular_workers_registered", "gauge", "Workers that ever registered.");
+  w.sample("granular_workers_registered", "", g.workers_known);
+  w.family("granular_leases_expiring", "gauge",
+           "Running runs whose lease ends within two heartbeat periods unless renewed.");
+  w.sample("granular_leases_expiring", "", g.leases_expiring);
+  w.family("granular_leases_expired_total", "counter",
+           "Leases expired since the server started (their runs requeued or failed).");
+  w.sample("granular_leases_expired_total", "", in.leases_expired_total);
+
+  w.family("granular_run_strain", "gauge", "Shear strain reached by a running run.");
+  for (const v1::RunProgress& p : in.running)
+    w.sample("granular_run_strain",
+             label("run", p.run_id()) + "," + label("name", p.name()) + "," +
+                 label("worker", p.worker()) + "," + label("phase", p.phase()),
+             number(p.strain()));
+  w.family("granular_run_target_strain", "gauge", "Shear strain a running run goes to.");
+  for (const v1::RunProgress& p : in.running)
+    w.sample("granular_run_target_strain", label("run", p.run_id()), number(p.target_strain()));
+  w.family("granular_run_steps_per_second", "gauge", "Time steps per second of a running run.");
+  for (const v1::RunProgress& p : in.running)
+    w.sample("granular_run_steps_per_second", label("run", p.run_id()),
+             number(p.steps_per_second()));
+
+  w.family("granular_rpc_calls_total", "counter", "Calls answered, by method and status code.");
+  for (const auto& [method, m] : in.rpcs)
+    for (const auto& [code, n] : m.calls_by_code)
+      w.sample("granular_rpc_calls_total", label("method", method) + "," + label("code", code_name(code)),
+               n);
+  w.family("granular_rpc_duration_seconds", "histogram",
+           "Time from a call's arrival to the end of its answer (a stream: to its end).");
+  for (const auto& [method, m] : in.rpcs) {
+    std::int64_t cumulative = 0;
+    for (std::size_t b = 0; b < RpcStats::kBuckets.size(); ++b) {
+      cumulative += m.buckets[b];
+      w.sample("granular_rpc_duration_seconds_bucket",
+               label("method", method) + "," + label("le", number(RpcStats::kBuckets[b])),
+               cumulative);
+    }
+    w.sample("granular_rpc_duration_seconds_bucket",
+             label("method", method) + "," + label("le", "+Inf"), m.calls);
+    w.sample("granular_rpc_duration_seconds_sum", label("method", method), number(m.seconds));
+    w.sample("granular_rpc_duration_seconds_count", label("method", method), m.calls);
+  }
+
+  w.family("granular_store_bytes", "gauge", "Size of the SQLite store and its write-ahead log.");
+  w.sample("granular_store_bytes", "", in.store_file_bytes);
+  w.family("granular_store_write_held_seconds", "gauge",
+           "How long the write in progress has held the store (0: none).");
+  w.sample("granular_store_write_held_seconds", "", number(double(in.write_held_ms) / 1000.0));
+  w.family("granular_artifacts", "gauge", "Archives and checkpoints stored.");
+  w.sample("granular_artifacts", "", g.artifacts);
+  w.family("granular_artifact_bytes", "gauge", "Bytes of the archives and checkpoints stored.");
+  w.sample("granular_artifact_bytes", "", g.artifact_bytes);
+  return w.text();
+}
+
+}  // namespace granular::server
