@@ -13,7 +13,7 @@ cmake --build build -j "$(nproc)" --target granular-server granular-worker granu
 
 data="${GRANULAR_DEMO_DATA:-demo-data}"
 mkdir -p "$data"
-rm -f "$data/port"
+rm -f "$data/port" "$data/metrics-port"
 pids=()
 cleanup() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
@@ -22,12 +22,15 @@ cleanup() {
 trap cleanup EXIT
 
 ./build/server/granular-server --listen 127.0.0.1:0 --port-file "$data/port" --data "$data" \
-  2>"$data/server.log" &
+  --metrics-listen 127.0.0.1:0 --metrics-port-file "$data/metrics-port" 2>"$data/server.log" &
 pids+=($!)
 for _ in $(seq 100); do [ -s "$data/port" ] && break; sleep 0.1; done
 [ -s "$data/port" ] || { cat "$data/server.log" >&2; echo "demo: the server did not start" >&2; exit 1; }
 export GRANULAR_SERVER="127.0.0.1:$(cat "$data/port")"
 echo "demo: server on $GRANULAR_SERVER (log: $data/server.log)" >&2
+for _ in $(seq 50); do [ -s "$data/metrics-port" ] && break; sleep 0.1; done
+metrics="http://127.0.0.1:$(cat "$data/metrics-port")/metrics"
+echo "demo: metrics (Prometheus text) at $metrics" >&2
 
 ./build/worker/granular-worker serve --slots "$(nproc)" --work "$data/worker" \
   2>"$data/worker.log" &
@@ -47,3 +50,10 @@ for id in "${studies[@]}"; do
   echo "== study $id"
   ./build/client/granular results "$id"
 done
+# What an operator's scraper sees once both studies are done: the runs by state (bash's own
+# /dev/tcp: a fresh machine may have neither curl nor python).
+echo "== metrics ($metrics)"
+exec 3<>"/dev/tcp/127.0.0.1/$(cat "$data/metrics-port")"
+printf 'GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n' >&3
+grep -E '^granular_(runs|studies)\{|^granular_artifact_bytes ' <&3 || true
+exec 3<&-

@@ -23,6 +23,11 @@ constexpr double kKineticWarn = 5.0;         // KE / E_flow
 constexpr double kBalanceWarn = 0.1;         // |steady mean of (sigma - wall load)| / P
 constexpr double kAnisotropyWarn = 0.1;      // |sxx/syy - 1| after compression
 constexpr double kNotConvergedWarn = 0.01;   // fraction of shear steps at the sweep cap
+// Solid fraction below which a compression has diverged rather than densified. Loaded packings
+// of rigid frictional grains are far denser (about 0.8 for disks, above 0.6 for elongated
+// grains), but a barostat that runs away leaves samples one layer high and thousands of grains
+// wide: 150 runs of 50 equal disks at I = 0.02 ended 56 compressions between 1e-5 and 0.21.
+constexpr double kCompressedFloor = 0.3;
 
 std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
   char buf[256];
@@ -59,6 +64,13 @@ const HealthIssue* RunHealth::fail(const std::string& check, double strain,
 }
 
 void RunHealth::check_compression(const CompressionReport& c) {
+  if (!(c.solid_fraction >= kCompressedFloor)) {
+    fail("compression", 0.0,
+         format("the compression ended at solid fraction %.4f after %.0f steps (p %.4f): below "
+                "%.2f, the sample diverged instead of densifying",
+                c.solid_fraction, double(c.steps), c.p, kCompressedFloor));
+    return;
+  }
   if (!c.reached)
     warn("compression", 0.0,
          format("compression did not meet its criteria in %.0f steps (nu %.4f, p %.4f)",

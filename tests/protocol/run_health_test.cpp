@@ -46,6 +46,7 @@ TEST(RunHealth, SoundRowsRaiseNothing) {
     EXPECT_EQ(h.check_row(sound(0.01 * i)), nullptr);
   CompressionReport c;
   c.reached = true;
+  c.solid_fraction = 0.81;
   c.sxx_over_syy = 1.05;
   h.check_compression(c);
   h.check_convergence(5, 1000);
@@ -159,9 +160,11 @@ TEST(RunHealth, CompressionConvergenceAndGluedLayers) {
   CompressionReport c;
   c.reached = false;
   c.steps = 20000;
+  c.solid_fraction = 0.78;
   h.check_compression(c);
   CompressionReport skewed;
   skewed.reached = true;
+  skewed.solid_fraction = 0.8;
   skewed.sxx_over_syy = 0.83;
   h.check_compression(skewed);
   h.check_convergence(11, 1000);
@@ -221,6 +224,38 @@ TEST(RunHealth, SteadyStressOffTheWallLoadsIsWarned) {
   RunHealth none = health();
   none.check_balance(empty);
   EXPECT_TRUE(none.issues().empty());
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+// A barostat that ran away (150 runs of 50 equal disks at I = 0.02 ended 56 compressions at
+// solid fractions of 1e-5 to 0.21, one layer high) gave results that looked like any other
+// with two warnings; such a run now fails at the start of its shear.
+TEST(RunHealth, ACompressionThatDivergedFailsTheRun) {
+  for (double nu : {0.0, 1.2e-5, 0.187, 0.2999}) {
+    SCOPED_TRACE(nu);
+    RunHealth h(1.0, nu, 1.0);
+    CompressionReport c;
+    c.reached = false;
+    c.steps = 100000;
+    c.solid_fraction = nu;
+    c.p = 0.63;
+    h.check_compression(c);
+    ASSERT_TRUE(h.failed());
+    EXPECT_EQ(h.failure()->check, "compression");
+    EXPECT_NE(h.failure()->message.find("diverged instead of densifying"), std::string::npos)
+        << h.failure()->message;
+  }
+  RunHealth loose(1.0, 0.55, 1.0);
+  CompressionReport c;
+  c.reached = true;
+  c.solid_fraction = 0.55;  // loose, but a packing: elongated grains can be
+  loose.check_compression(c);
+  EXPECT_FALSE(loose.failed());
 }
 
 }  // namespace

@@ -52,7 +52,9 @@ TEST_F(ChaosSoak, EveryRunSucceedsOnceWithWholeArchivesAndSeriesThroughRandomKil
     ids.push_back(std::string("w").append(std::to_string(k)));
     start_worker(ids.back());
   }
-  // Disks of 50 grains to 3 % strain, a row every 0.5 %, a checkpoint every 1 %: seconds each.
+  // 60 grains of two sizes and shapes (S = 0.5, lambda 1 to 2) to 3 % strain, a row every
+  // 0.5 %, a checkpoint every 1 %: seconds each. Not equal disks: 30 % of samples of 50 equal
+  // disks diverge in compression and fail by run health (docs/protocol.md, step 3).
   std::string seeds;
   for (int s = 1; s <= runs; ++s) {
     if (s > 1) seeds += ',';
@@ -60,7 +62,7 @@ TEST_F(ChaosSoak, EveryRunSucceedsOnceWithWholeArchivesAndSeriesThroughRandomKil
   }
   const double target = 0.03, every = 0.005;
   const v1::SubmitStudyResponse submitted = submit(
-      R"({"name": "soak", "case": "A", "sizeSpans": [0.0], "lambdaMax": 1, "particles": 50,)"
+      R"({"name": "soak", "case": "A", "sizeSpans": [0.5], "lambdaMax": 2, "particles": 60,)"
       R"( "inertialNumber": 0.02, "targetStrain": 0.03, "seeds": [)" +
           seeds + R"(], "output": {"outputEveryStrain": 0.005, "checkpointEveryStrain": 0.01}})",
       "soak-1");
@@ -79,7 +81,8 @@ TEST_F(ChaosSoak, EveryRunSucceedsOnceWithWholeArchivesAndSeriesThroughRandomKil
       std::this_thread::sleep_for(std::chrono::milliseconds(std::llround(coin(rng) * 2000)));
       ASSERT_NO_FATAL_FAILURE(server().start());
     } else {
-      const std::string& id = ids[std::uniform_int_distribution<std::size_t>(0, ids.size() - 1)(rng)];
+      const std::string& id =
+          ids[std::uniform_int_distribution<std::size_t>(0, ids.size() - 1)(rng)];
       worker(id).kill9();
       ++worker_kills;
       std::this_thread::sleep_for(std::chrono::milliseconds(std::llround(coin(rng) * 1000)));
