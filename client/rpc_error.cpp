@@ -1,8 +1,8 @@
 #include "client/rpc_error.hpp"
 
-#include <array>
 #include <sstream>
 
+#include "access/status_names.hpp"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 
@@ -10,30 +10,6 @@ namespace granular::client {
 
 void check(const grpc::Status& status) {
   if (!status.ok()) throw RpcError(status);
-}
-
-std::string_view status_code_name(grpc::StatusCode code) {
-  // Indexed by the code's value, 0 to 16 (grpc/impl/codegen/status_code_enum.h).
-  static constexpr std::array<std::string_view, 17> names = {"OK",
-                                                             "CANCELLED",
-                                                             "UNKNOWN",
-                                                             "INVALID_ARGUMENT",
-                                                             "DEADLINE_EXCEEDED",
-                                                             "NOT_FOUND",
-                                                             "ALREADY_EXISTS",
-                                                             "PERMISSION_DENIED",
-                                                             "RESOURCE_EXHAUSTED",
-                                                             "FAILED_PRECONDITION",
-                                                             "ABORTED",
-                                                             "OUT_OF_RANGE",
-                                                             "UNIMPLEMENTED",
-                                                             "INTERNAL",
-                                                             "UNAVAILABLE",
-                                                             "DATA_LOSS",
-                                                             "UNAUTHENTICATED"};
-  const auto i = static_cast<int>(code);
-  if (i < 0 || i >= static_cast<int>(names.size())) return "UNKNOWN";
-  return names[static_cast<std::size_t>(i)];
 }
 
 int exit_code_for(grpc::StatusCode code) {
@@ -62,7 +38,7 @@ std::string render_status(const grpc::Status& status, std::string_view address) 
   if (message.empty() && has_rich) message = rich.message();
 
   std::ostringstream out;
-  out << "error: " << status_code_name(status.error_code());
+  out << "error: " << access::status_code_name(status.error_code());
   if (!message.empty()) out << ": " << message;
   out << '\n';
 

@@ -47,9 +47,6 @@ class RpcError : public std::runtime_error {
 // Throws RpcError unless the status is OK.
 void check(const grpc::Status& status);
 
-// "INVALID_ARGUMENT", "NOT_FOUND", ...: the canonical names of gRPC's codes.
-std::string_view status_code_name(grpc::StatusCode code);
-
 int exit_code_for(grpc::StatusCode code);
 
 // The text shown for a failed call, one line or more, each ending in '\n':

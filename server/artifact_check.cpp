@@ -5,20 +5,15 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "protocol/simple_shear.hpp"
-#include "study/study_error.hpp"
 #include "protocol/run_params.hpp"
+#include "protocol/simple_shear.hpp"
+#include "server/result_check.hpp"
+#include "study/study_error.hpp"
 #include "study/study_runs.hpp"
 
 namespace granular::server {
 
 namespace {
-
-std::string show(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 // The run's parameters from the store. A stored text that does not hash to its run's hash is
 // the server's fault, not the upload's: std::runtime_error (INTERNAL), never a refusal.
@@ -26,8 +21,8 @@ RunParams params_of(const db::RunRecord& run) {
   try {
     return canonical_run_params(run.params_text, run.params_hash);
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error("the stored parameters of run " + run.id + " are damaged: " +
-                             e.what());
+    throw std::runtime_error("the stored parameters of run " + run.id +
+                             " are damaged: " + e.what());
   }
 }
 
@@ -61,9 +56,10 @@ void check_archive(const std::filesystem::path& file, const db::RunRecord& run,
   if (s.header.seed != p.seed)
     differs("seed", std::to_string(s.header.seed), std::to_string(p.seed));
   if (!(s.header.size_span == p.size_span))
-    differs("size_span", show(s.header.size_span), show(p.size_span));
+    differs("size_span", exact(s.header.size_span), exact(p.size_span));
   if (s.header.shape_case != to_string(p.shape_case))
-    differs("case", "\"" + s.header.shape_case + "\"", std::string("\"") + to_string(p.shape_case) + "\"");
+    differs("case", "\"" + s.header.shape_case + "\"",
+            std::string("\"") + to_string(p.shape_case) + "\"");
 }
 
 void check_checkpoint(const std::filesystem::path& file, const db::RunRecord& run) {
@@ -83,9 +79,9 @@ bool same(double a, double b) {
 
 void same_mean(const v1::MeanStd& got, const MeanStd& stored, const std::string& field) {
   if (!same(got.mean(), stored.mean) || !same(got.std(), stored.std))
-    throw StudyError(field, field + " " + show(got.mean()) + " +- " + show(got.std()) +
-                                " is not the archive's " + show(stored.mean) + " +- " +
-                                show(stored.std));
+    throw StudyError(field, field + " " + exact(got.mean()) + " +- " + exact(got.std()) +
+                                " is not the archive's " + exact(stored.mean) + " +- " +
+                                exact(stored.std));
 }
 
 }  // namespace
@@ -121,8 +117,8 @@ void check_result_against_archive(const v1::RunResult& result,
     throw StudyError("rows", "rows " + std::to_string(result.rows()) + " is not the archive's " +
                                  std::to_string(steady->rows));
   if (!same(result.from_strain(), steady->from_strain))
-    throw StudyError("from_strain", "from_strain " + show(result.from_strain()) +
-                                        " is not the archive's " + show(steady->from_strain));
+    throw StudyError("from_strain", "from_strain " + exact(result.from_strain()) +
+                                        " is not the archive's " + exact(steady->from_strain));
   same_mean(result.solid_fraction(), steady->solid_fraction, "solid_fraction");
   same_mean(result.q_over_p(), steady->q_over_p, "q_over_p");
   same_mean(result.p(), steady->p, "p");

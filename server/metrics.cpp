@@ -1,5 +1,7 @@
 #include "server/metrics.hpp"
 
+#include "access/status_names.hpp"
+
 #include <cstdio>
 #include <sstream>
 
@@ -7,25 +9,8 @@ namespace granular::server {
 
 namespace {
 
-const char* code_name(int code) {
-  static const char* names[] = {"OK",
-                                "CANCELLED",
-                                "UNKNOWN",
-                                "INVALID_ARGUMENT",
-                                "DEADLINE_EXCEEDED",
-                                "NOT_FOUND",
-                                "ALREADY_EXISTS",
-                                "PERMISSION_DENIED",
-                                "RESOURCE_EXHAUSTED",
-                                "FAILED_PRECONDITION",
-                                "ABORTED",
-                                "OUT_OF_RANGE",
-                                "UNIMPLEMENTED",
-                                "INTERNAL",
-                                "UNAVAILABLE",
-                                "DATA_LOSS",
-                                "UNAUTHENTICATED"};
-  return code >= 0 && code < int(std::size(names)) ? names[code] : "UNKNOWN";
+std::string code_name(int code) {
+  return std::string(access::status_code_name(static_cast<grpc::StatusCode>(code)));
 }
 
 // Numbers as the text format reads them: integers plainly, doubles to round-trip.
@@ -82,19 +67,19 @@ std::string metrics_text(const MetricsInput& in) {
 
   w.family("granular_studies", "gauge", "Studies by state.");
   const std::pair<const char*, std::int64_t> studies[] = {{"QUEUED", g.studies_queued},
-                                                           {"RUNNING", g.studies_running},
-                                                           {"SUCCEEDED", g.studies_succeeded},
-                                                           {"FAILED", g.studies_failed},
-                                                           {"CANCELLED", g.studies_cancelled}};
+                                                          {"RUNNING", g.studies_running},
+                                                          {"SUCCEEDED", g.studies_succeeded},
+                                                          {"FAILED", g.studies_failed},
+                                                          {"CANCELLED", g.studies_cancelled}};
   for (const auto& [state, n] : studies)
     w.sample("granular_studies", label("state", state), n);
 
   w.family("granular_runs", "gauge", "Runs by state, over every study.");
   const std::pair<const char*, std::int64_t> runs[] = {{"QUEUED", g.runs.queued},
-                                                        {"RUNNING", g.runs.running},
-                                                        {"SUCCEEDED", g.runs.succeeded},
-                                                        {"FAILED", g.runs.failed},
-                                                        {"CANCELLED", g.runs.cancelled}};
+                                                       {"RUNNING", g.runs.running},
+                                                       {"SUCCEEDED", g.runs.succeeded},
+                                                       {"FAILED", g.runs.failed},
+                                                       {"CANCELLED", g.runs.cancelled}};
   for (const auto& [state, n] : runs)
     w.sample("granular_runs", label("state", state), n);
 
@@ -130,8 +115,8 @@ std::string metrics_text(const MetricsInput& in) {
   w.family("granular_rpc_calls_total", "counter", "Calls answered, by method and status code.");
   for (const auto& [method, m] : in.rpcs)
     for (const auto& [code, n] : m.calls_by_code)
-      w.sample("granular_rpc_calls_total", label("method", method) + "," + label("code", code_name(code)),
-               n);
+      w.sample("granular_rpc_calls_total",
+               label("method", method) + "," + label("code", code_name(code)), n);
   w.family("granular_rpc_duration_seconds", "histogram",
            "Time from a call's arrival to the end of its answer (a stream: to its end).");
   for (const auto& [method, m] : in.rpcs) {

@@ -9,14 +9,8 @@ namespace granular::server {
 
 namespace {
 
-std::string show(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 void require(bool ok, const std::string& field, const std::string& rule, double got) {
-  if (!ok) throw StudyError(field, field + " " + rule + " (got " + show(got) + ")");
+  if (!ok) throw StudyError(field, field + " " + rule + " (got " + exact(got) + ")");
 }
 
 // A mean in [lo, hi] (open at the ends `open_lo`, `open_hi`), a finite deviation >= 0.
@@ -26,7 +20,7 @@ void check_mean_std(const v1::MeanStd& v, const std::string& field, double lo, d
   const bool above = open_lo ? m > lo : m >= lo;
   const bool below = open_hi ? m < hi : m <= hi;
   require(std::isfinite(m) && above && below, field + ".mean",
-          std::string("must be in ") + (open_lo ? "(" : "[") + show(lo) + ", " + show(hi) +
+          std::string("must be in ") + (open_lo ? "(" : "[") + exact(lo) + ", " + exact(hi) +
               (open_hi ? ")" : "]"),
           m);
   require(std::isfinite(v.std()) && v.std() >= 0.0, field + ".std", "must be finite and >= 0",
@@ -41,6 +35,12 @@ void check_solve(const v1::MeanStd& v, const std::string& field) {
 }
 
 }  // namespace
+
+std::string exact(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
 
 void check_result(const v1::RunResult& r) {
   require(r.rows() >= 1, "rows", "must be >= 1: a result averages a steady window", r.rows());

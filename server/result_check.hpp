@@ -5,6 +5,8 @@
 // fraction of -1). Such a result is refused, naming the field; the run stays the worker's to fail.
 #pragma once
 
+#include <string>
+
 #include "granular/v1/service.pb.h"
 
 namespace granular::server {
@@ -18,5 +20,8 @@ namespace granular::server {
 //  - the solve checks (balance_yy, balance_xy, unbalanced_mean, unbalanced_max) finite or NaN
 //    (NaN: an older worker's rows without them), capped_fraction in [0, 1] or NaN.
 void check_result(const v1::RunResult& result);
+
+// A double in a refusal: every digit (%.17g), so the value named is the value sent.
+std::string exact(double v);
 
 }  // namespace granular::server

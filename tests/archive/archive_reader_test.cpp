@@ -14,16 +14,13 @@ namespace granular::archive {
 namespace {
 
 using testing::archive_error;
+using testing::contains;
 using testing::hand_frame;
 using testing::hand_header;
 using testing::hand_row;
 using testing::run_command;
 using testing::same_frames;
 using testing::TempDir;
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 std::filesystem::path small_archive(const TempDir& dir, bool finish) {
   const auto path = dir / "run.h5";

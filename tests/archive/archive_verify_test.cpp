@@ -15,14 +15,11 @@ namespace granular::archive {
 namespace {
 
 using testing::archive_error;
+using testing::contains;
 using testing::hand_frame;
 using testing::hand_header;
 using testing::hand_row;
 using testing::TempDir;
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 std::filesystem::path write(const TempDir& dir, const ArchiveHeader& header, bool results,
                             bool finish) {

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "access/status_names.hpp"
 #include "client/rpc_error.hpp"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
@@ -112,11 +113,11 @@ TEST(ClientRpcError, MessageFallsBackToTheRichStatus) {
 }
 
 TEST(ClientRpcError, CodeNamesAndExitCodes) {
-  EXPECT_EQ(status_code_name(grpc::StatusCode::OK), "OK");
-  EXPECT_EQ(status_code_name(grpc::StatusCode::CANCELLED), "CANCELLED");
-  EXPECT_EQ(status_code_name(grpc::StatusCode::RESOURCE_EXHAUSTED), "RESOURCE_EXHAUSTED");
-  EXPECT_EQ(status_code_name(grpc::StatusCode::UNAUTHENTICATED), "UNAUTHENTICATED");
-  EXPECT_EQ(status_code_name(static_cast<grpc::StatusCode>(20)), "UNKNOWN");
+  EXPECT_EQ(access::status_code_name(grpc::StatusCode::OK), "OK");
+  EXPECT_EQ(access::status_code_name(grpc::StatusCode::CANCELLED), "CANCELLED");
+  EXPECT_EQ(access::status_code_name(grpc::StatusCode::RESOURCE_EXHAUSTED), "RESOURCE_EXHAUSTED");
+  EXPECT_EQ(access::status_code_name(grpc::StatusCode::UNAUTHENTICATED), "UNAUTHENTICATED");
+  EXPECT_EQ(access::status_code_name(static_cast<grpc::StatusCode>(20)), "UNKNOWN");
   EXPECT_EQ(exit_code_for(grpc::StatusCode::OK), 0);
   EXPECT_EQ(exit_code_for(grpc::StatusCode::PERMISSION_DENIED), 4);
   EXPECT_EQ(exit_code_for(grpc::StatusCode::UNAUTHENTICATED), 4);

@@ -107,8 +107,9 @@ TEST_F(WorkerServiceTest, TwentyClaimersTakeEachOfAHundredRunsOnce) {
             errors.push_back(id + ": a malformed assignment " + a.ShortDebugString());
         }
         // The server takes a result only with the run's finished archive behind it.
-        if (const auto s = testing::upload_artifact(*stub, id, a.run_id(), "archive",
-                                                    testing::archive_bytes(a, dummy_result(a.run_id())));
+        if (const auto s =
+                testing::upload_artifact(*stub, id, a.run_id(), "archive",
+                                         testing::archive_bytes(a, dummy_result(a.run_id())));
             !s.ok()) {
           fail("UploadArtifact " + a.run_id(), s);
           continue;
@@ -157,18 +158,6 @@ std::unique_ptr<v1::WorkerService::Stub> registered(const Server& server, const 
   v1::RegisterWorkerResponse resp;
   EXPECT_TRUE(stub->RegisterWorker(call_context().get(), req, &resp).ok());
   return stub;
-}
-
-v1::ArtifactChunk header_chunk(const std::string& worker, const std::string& run,
-                               const std::string& kind, const std::string& content) {
-  v1::ArtifactChunk chunk;
-  v1::ArtifactHeader* h = chunk.mutable_header();
-  h->set_worker_id(worker);
-  h->set_run_id(run);
-  h->set_kind(kind);
-  h->set_size(std::int64_t(content.size()));
-  h->set_sha256(sha256_hex(content));
-  return chunk;
 }
 
 v1::ArtifactChunk data_chunk(const std::string& content) {
@@ -228,7 +217,7 @@ TEST_F(WorkerServiceTest, UploadFromAWorkerThatLostItsLeaseMidwayChangesNothing)
   ctx.set_deadline(std::chrono::system_clock::now() + 60s);
   v1::UploadArtifactResponse late_resp;
   auto late = old_owner->UploadArtifact(&ctx, &late_resp);
-  ASSERT_TRUE(late->Write(header_chunk("old-owner", run, "checkpoint", c)));
+  ASSERT_TRUE(late->Write(testing::artifact_header_chunk("old-owner", run, "checkpoint", c)));
   ASSERT_TRUE(eventually([&] { return get_run(run).state() == v1::RUN_STATE_QUEUED; }, 30s));
   auto new_owner = registered(server(), "new-owner");
   claim.set_worker_id("new-owner");

@@ -14,13 +14,10 @@ namespace granular::server {
 namespace {
 
 using archive::testing::archive_error;
+using archive::testing::contains;
 using archive::testing::hand_frame;
 using archive::testing::hand_header;
 using archive::testing::TempDir;
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 // A stand-in for the program: a shell script doing `body`.
 std::filesystem::path script(const TempDir& dir, const std::string& body) {

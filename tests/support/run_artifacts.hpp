@@ -78,13 +78,10 @@ inline std::string checkpoint_bytes(const v1::RunAssignment& a, const std::strin
   return out.str() + padding;
 }
 
-inline grpc::Status upload_artifact(v1::WorkerService::Stub& stub, const std::string& worker,
-                                    const std::string& run, const std::string& kind,
-                                    const std::string& content) {
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  v1::UploadArtifactResponse resp;
-  auto writer = stub.UploadArtifact(&ctx, &resp);
+// The first message of an upload: the header announcing `content`.
+inline v1::ArtifactChunk artifact_header_chunk(const std::string& worker, const std::string& run,
+                                               const std::string& kind,
+                                               const std::string& content) {
   v1::ArtifactChunk chunk;
   v1::ArtifactHeader* h = chunk.mutable_header();
   h->set_worker_id(worker);
@@ -92,10 +89,20 @@ inline grpc::Status upload_artifact(v1::WorkerService::Stub& stub, const std::st
   h->set_kind(kind);
   h->set_size(std::int64_t(content.size()));
   h->set_sha256(sha256_hex(content));
-  writer->Write(chunk);
-  chunk.Clear();
-  chunk.set_data(content);
-  writer->Write(chunk);
+  return chunk;
+}
+
+inline grpc::Status upload_artifact(v1::WorkerService::Stub& stub, const std::string& worker,
+                                    const std::string& run, const std::string& kind,
+                                    const std::string& content) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  v1::UploadArtifactResponse resp;
+  auto writer = stub.UploadArtifact(&ctx, &resp);
+  writer->Write(artifact_header_chunk(worker, run, kind, content));
+  v1::ArtifactChunk data;
+  data.set_data(content);
+  writer->Write(data);
   writer->WritesDone();
   return writer->Finish();
 }
