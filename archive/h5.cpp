@@ -1,6 +1,7 @@
 #include "archive/h5.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace granular::archive::h5 {
 
@@ -315,12 +316,14 @@ void read_rows(const Ctx& ctx, hid_t dset, const std::string& path, hid_t mem_ty
   hsize_t per_row = 1;
   bool overflow = false;
   for (std::size_t i = 1; i < dims.size(); ++i) {
-    overflow = overflow || (dims[i] != 0 && per_row > std::numeric_limits<hsize_t>::max() / dims[i]);
+    overflow =
+        overflow || (dims[i] != 0 && per_row > std::numeric_limits<hsize_t>::max() / dims[i]);
     per_row *= dims[i];
   }
   if (dims.empty() || overflow || per_row != values_per_row)
-    ctx.refuse("dataset '" + path + "' has " + std::to_string(per_row) + " values per row where " +
-               std::to_string(values_per_row) + " are expected");
+    ctx.refuse("dataset '" + path + "' has " +
+               (overflow ? std::string("more than 2^64") : std::to_string(per_row)) +
+               " values per row where " + std::to_string(values_per_row) + " are expected");
   auto [file, mem] = row_spaces(ctx, dset, path, first, rows);
   ctx.ok(H5Dread(dset, mem_type, mem.get(), file.get(), H5P_DEFAULT, data),
          "cannot read rows of dataset", path);

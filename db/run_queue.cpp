@@ -44,6 +44,7 @@ int Store::expire_leases(std::int64_t now_ms) {
   Transaction tx(db_, TxMode::Immediate);
   const int n = expire_leases_locked(now_ms);
   tx.commit();
+  leases_expired_ += n;  // counted once committed: a rolled-back expiry happens again later
   return n;
 }
 
@@ -82,7 +83,6 @@ int Store::expire_leases_locked(std::int64_t now_ms) {
       spdlog::warn("run {}: lease of worker {} expired on the last attempt; FAILED", e.id, e.owner);
     }
   }
-  leases_expired_ += static_cast<std::int64_t>(expired.size());
   return static_cast<int>(expired.size());
 }
 
@@ -92,7 +92,9 @@ std::optional<Lease> Store::claim_run(const std::string& worker_id, std::int64_t
   check_lease_ms(lease_ms);
   const WriteLock lock(*this);
   Transaction tx(db_, TxMode::Immediate);
-  expire_leases_locked(now_ms);
+  const int expired = expire_leases_locked(now_ms);
+  // Heard from, whether or not there is work: an idle worker polling is connected.
+  db_.query("UPDATE workers SET last_seen = ? WHERE id = ?", now_ms, worker_id)->run();
 
   Lease lease;
   {
@@ -109,6 +111,7 @@ std::optional<Lease> Store::claim_run(const std::string& worker_id, std::int64_t
         worker_id, now_ms + lease_ms, now_ms);
     if (!q->step()) {
       tx.commit();  // the expiries above
+      leases_expired_ += expired;
       return std::nullopt;
     }
     lease.run_id = q->text(0);
@@ -137,8 +140,8 @@ std::optional<Lease> Store::claim_run(const std::string& worker_id, std::int64_t
           Artifact{q->text(0), q->text(1), q->text(2), q->int64(3), q->text(4), q->int64(5)};
     }
   }
-  db_.query("UPDATE workers SET last_seen = ? WHERE id = ?", now_ms, worker_id)->run();
   tx.commit();
+  leases_expired_ += expired;
   spdlog::debug("run {} ({}) leased to worker {}, attempt {}/{}{}", lease.run_id, lease.name,
                 worker_id, lease.attempt, lease.max_attempts,
                 lease.checkpoint ? ", resuming from a checkpoint" : "");
@@ -171,7 +174,7 @@ HeartbeatReply Store::heartbeat(const std::string& run_id, const std::string& wo
   Transaction tx(db_, TxMode::Immediate);
   // A lease that ended is lost for good, even if nobody claimed the run since: the claim path
   // would requeue it the same way, so both agree on who holds what.
-  expire_leases_locked(now_ms);
+  const int expired = expire_leases_locked(now_ms);
 
   HeartbeatReply reply;
   bool owned = false;
@@ -203,6 +206,7 @@ HeartbeatReply Store::heartbeat(const std::string& run_id, const std::string& wo
   }
   db_.query("UPDATE workers SET last_seen = ? WHERE id = ?", now_ms, worker_id)->run();
   tx.commit();
+  leases_expired_ += expired;
   return reply;
 }
 

@@ -29,6 +29,7 @@ for _ in $(seq 100); do [ -s "$data/port" ] && break; sleep 0.1; done
 export GRANULAR_SERVER="127.0.0.1:$(cat "$data/port")"
 echo "demo: server on $GRANULAR_SERVER (log: $data/server.log)" >&2
 for _ in $(seq 50); do [ -s "$data/metrics-port" ] && break; sleep 0.1; done
+[ -s "$data/metrics-port" ] || { cat "$data/server.log" >&2; echo "demo: no metrics port" >&2; exit 1; }
 metrics="http://127.0.0.1:$(cat "$data/metrics-port")/metrics"
 echo "demo: metrics (Prometheus text) at $metrics" >&2
 

@@ -8,10 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <iostream>
-#include <algorithm>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <semaphore>
@@ -95,8 +95,7 @@ ArchiveSummary run_child(const std::filesystem::path& program, const std::filesy
   pid_t pid = -1;
   const int rc = posix_spawn(&pid, prog.c_str(), &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0)
-    throw Unavailable("archive check: cannot start " + prog + ": " + std::strerror(rc));
+  if (rc != 0) throw Unavailable("archive check: cannot start " + prog + ": " + std::strerror(rc));
   ::close(write_end.fd);
   write_end.fd = -1;
 
@@ -118,7 +117,8 @@ ArchiveSummary run_child(const std::filesystem::path& program, const std::filesy
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) break;
     if (n == 0) at_end = true;
-    if (reply.size() < kMaxReplyBytes) reply.append(buf, static_cast<std::size_t>(std::max<ssize_t>(n, 0)));
+    if (reply.size() < kMaxReplyBytes)
+      reply.append(buf, static_cast<std::size_t>(std::max<ssize_t>(n, 0)));
   }
   if (!at_end) ::kill(pid, SIGKILL);
   int status = 0;
@@ -126,11 +126,11 @@ ArchiveSummary run_child(const std::filesystem::path& program, const std::filesy
   while ((waited = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
   }
   if (waited != pid)
-    throw Unavailable("archive check of " + name + ": lost its process (" +
-                      std::strerror(errno) + ")");
-  if (!at_end || (WIFSIGNALED(status) && (WTERMSIG(status) == SIGALRM ||
-                                          WTERMSIG(status) == SIGXCPU ||
-                                          WTERMSIG(status) == SIGKILL)))
+    throw Unavailable("archive check of " + name + ": lost its process (" + std::strerror(errno) +
+                      ")");
+  if (!at_end ||
+      (WIFSIGNALED(status) &&
+       (WTERMSIG(status) == SIGALRM || WTERMSIG(status) == SIGXCPU || WTERMSIG(status) == SIGKILL)))
     throw Unavailable("archive check of " + name + ": took longer than " + limit +
                       " s; the upload may be sent again");
   if (WIFSIGNALED(status))
@@ -146,8 +146,9 @@ ArchiveSummary run_child(const std::filesystem::path& program, const std::filesy
   }
   if (WEXITSTATUS(status) != 0 || j.contains("error")) {
     const auto error = j.find("error");
-    throw ArchiveError(error != j.end() && error->is_string() ? error->get<std::string>()
-                                                              : name + ": refused by the archive check");
+    throw ArchiveError(error != j.end() && error->is_string()
+                           ? error->get<std::string>()
+                           : name + ": refused by the archive check");
   }
   try {
     return from_json(j);
@@ -162,25 +163,22 @@ ArchiveVerifier in_process_verifier() {
   return [](const std::filesystem::path& file) { return archive::verify(file); };
 }
 
-ArchiveVerifier child_process_verifier(std::filesystem::path program,
-                                       std::chrono::seconds timeout, int concurrent) {
+ArchiveVerifier child_process_verifier(std::filesystem::path program, std::chrono::seconds timeout,
+                                       int concurrent, std::chrono::seconds slot_wait) {
   // Shared by every copy of the verifier: at most `concurrent` children at a time, each with
-  // up to 2 GiB; a call that cannot start one within the timeout is told to try again.
+  // up to 2 GiB; a call that cannot start one in time is told to try again.
   auto slots = std::make_shared<std::counting_semaphore<>>(std::max(concurrent, 1));
-  return [program = std::move(program), timeout, slots](const std::filesystem::path& file) {
-    if (!slots->try_acquire_for(timeout))
-      throw Unavailable("archive check of " + file.string() + ": every checker was busy for " +
-                        std::to_string(timeout.count()) + " s; the upload may be sent again");
-    struct Release {
-      std::counting_semaphore<>& s;
-      ~Release() { s.release(); }
-    } release{*slots};
-    // A large archive takes longer to read: one more second for every 8 MiB.
-    std::error_code ec;
-    const auto bytes = std::filesystem::file_size(file, ec);
-    const auto extra = std::chrono::seconds(ec ? 0 : static_cast<long>(bytes >> 23));
-    return run_child(program, file, timeout + extra);
-  };
+  return
+      [program = std::move(program), timeout, slots, slot_wait](const std::filesystem::path& file) {
+        if (!slots->try_acquire_for(slot_wait))
+          throw Unavailable("archive check of " + file.string() + ": every checker was busy for " +
+                            std::to_string(slot_wait.count()) + " s; the upload may be sent again");
+        struct Release {
+          std::counting_semaphore<>& s;
+          ~Release() { s.release(); }
+        } release{*slots};
+        return run_child(program, file, timeout);
+      };
 }
 
 int verify_archive_main(const std::filesystem::path& file, std::chrono::seconds limit) {
@@ -191,8 +189,7 @@ int verify_archive_main(const std::filesystem::path& file, std::chrono::seconds 
   ::setrlimit(RLIMIT_AS, &memory);
   ::alarm(static_cast<unsigned>(seconds));  // wall time: a file may make the reader wait
   try {
-    std::cout << to_json(archive::verify(file)).dump(-1, ' ', false,
-                                                     json::error_handler_t::replace)
+    std::cout << to_json(archive::verify(file)).dump(-1, ' ', false, json::error_handler_t::replace)
               << std::endl;
     return 0;
   } catch (const std::exception& e) {

@@ -27,8 +27,8 @@
 #include "server/clock.hpp"
 #include "server/metrics.hpp"
 #include "server/metrics_http.hpp"
-#include "server/rpc_stats.hpp"
 #include "server/progress_board.hpp"
+#include "server/rpc_stats.hpp"
 #include "server/study_service.hpp"
 #include "server/worker_service.hpp"
 
@@ -95,13 +95,19 @@ int serve(const Args& a) {
   // Uploaded archives are read in a child process of this program (server/archive_verifier.hpp).
   // /proc/self/exe, not the path it names: the running program, even once an upgrade has
   // replaced or removed its file.
-  workers.set_archive_verifier(server::child_process_verifier("/proc/self/exe"));
+  // The check and the wait for a free checker stay within the lease the server renews just
+  // before them (server/worker_service.cpp), so no worker loses its run to a slow check.
+  const auto lease_s = std::chrono::duration_cast<std::chrono::seconds>(lease.lease);
+  workers.set_archive_verifier(server::child_process_verifier(
+      "/proc/self/exe", std::max(lease_s / 2, std::chrono::seconds(5)), 2,
+      std::max(lease_s / 4, std::chrono::seconds(1))));
   // The metrics endpoint is refused beyond loopback unless --insecure: it names studies, runs
   // and workers, and has neither TLS nor tokens (put a proxy in front to publish it).
   if (!a.metrics_listen.empty() && !access::is_loopback(a.metrics_listen) && !a.insecure) {
-    spdlog::error("refusing to serve metrics on {}: it is not a loopback address, and /metrics "
-                  "has no TLS or tokens (give --insecure to serve it there anyway)",
-                  a.metrics_listen);
+    spdlog::error(
+        "refusing to serve metrics on {}: it is not a loopback address, and /metrics "
+        "has no TLS or tokens (give --insecure to serve it there anyway)",
+        a.metrics_listen);
     return 2;
   }
   server::RpcStats rpc_stats;
@@ -121,6 +127,24 @@ int serve(const Args& a) {
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(rpc_stats.interceptor_factory());
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
+  // /metrics (server/metrics.hpp), bound before the gRPC port so that a server that cannot
+  // serve it exits before it has announced anything. The store's gauges come from its reader
+  // connection, so a scrape answers even while a write holds the store.
+  std::unique_ptr<server::MetricsHttp> metrics;
+  if (!a.metrics_listen.empty()) {
+    metrics = std::make_unique<server::MetricsHttp>([&] {
+      return server::metrics_text(
+          server::gather_metrics(store, board, rpc_stats, lease.lease, lease.heartbeat, data));
+    });
+    const int metrics_port = metrics->start(a.metrics_listen);
+    spdlog::info("metrics on http://{}:{}/metrics",
+                 a.metrics_listen.substr(0, a.metrics_listen.rfind(':')), metrics_port);
+    if (!a.metrics_port_file.empty()) {
+      const fs::path tmp = a.metrics_port_file + ".tmp";
+      std::ofstream(tmp) << metrics_port << "\n";
+      fs::rename(tmp, a.metrics_port_file);
+    }
+  }
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     spdlog::error("cannot listen on {}", a.listen);
@@ -136,35 +160,6 @@ int serve(const Args& a) {
     const fs::path tmp = a.port_file + ".tmp";
     std::ofstream(tmp) << port << "\n";
     fs::rename(tmp, a.port_file);
-  }
-
-  // /metrics (server/metrics.hpp): the store's gauges from its reader connection, so a
-  // scrape answers even while a write holds the store.
-  std::unique_ptr<server::MetricsHttp> metrics;
-  if (!a.metrics_listen.empty()) {
-    metrics = std::make_unique<server::MetricsHttp>([&] {
-      server::MetricsInput in;
-      const std::int64_t now = server::now_ms();
-      in.store = store.gauges(now, 2 * lease.heartbeat.count(), lease.lease.count());
-      in.leases_expired_total = store.leases_expired_total();
-      in.rpcs = rpc_stats.snapshot();
-      in.running = board.all();
-      std::error_code ec;
-      for (const char* suffix : {"", "-wal"}) {
-        const auto bytes = fs::file_size(data / (std::string("granular.db") + suffix), ec);
-        if (!ec) in.store_file_bytes += static_cast<std::int64_t>(bytes);
-      }
-      in.write_held_ms = store.write_held_ms();
-      return server::metrics_text(in);
-    });
-    const int metrics_port = metrics->start(a.metrics_listen);
-    spdlog::info("metrics on http://{}:{}/metrics",
-                 a.metrics_listen.substr(0, a.metrics_listen.rfind(':')), metrics_port);
-    if (!a.metrics_port_file.empty()) {
-      const fs::path tmp = a.metrics_port_file + ".tmp";
-      std::ofstream(tmp) << metrics_port << "\n";
-      fs::rename(tmp, a.metrics_port_file);
-    }
   }
 
   // Leases of dead workers expire here, even when no worker is claiming.
@@ -243,8 +238,7 @@ int main(int argc, char** argv) {
   app.add_option("--metrics-listen", a.metrics_listen,
                  "Serve the metrics (Prometheus text) at http://HOST:PORT/metrics (port 0: any "
                  "free port); off unless given");
-  app.add_option("--metrics-port-file", a.metrics_port_file,
-                 "Write the metrics port to this file");
+  app.add_option("--metrics-port-file", a.metrics_port_file, "Write the metrics port to this file");
   app.add_option("--tls-cert", a.tls_cert, "TLS certificate chain (PEM); with --tls-key")
       ->envname("GRANULAR_TLS_CERT");
   app.add_option("--tls-key", a.tls_key, "TLS private key (PEM)")->envname("GRANULAR_TLS_KEY");

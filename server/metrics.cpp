@@ -1,8 +1,9 @@
 #include "server/metrics.hpp"
 
 #include "access/status_names.hpp"
+#include "server/clock.hpp"
 
-#include <cstdio>
+#include <charconv>
 #include <sstream>
 
 namespace granular::server {
@@ -13,11 +14,12 @@ std::string code_name(int code) {
   return std::string(access::status_code_name(static_cast<grpc::StatusCode>(code)));
 }
 
-// Numbers as the text format reads them: integers plainly, doubles to round-trip.
+// Doubles in their shortest form that reads back exactly (0.1, not 0.10000000000000001): the
+// bucket bounds are matched as text by queries (le="0.1").
 std::string number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 class Writer {
@@ -98,12 +100,18 @@ std::string metrics_text(const MetricsInput& in) {
            "Leases expired since the server started (their runs requeued or failed).");
   w.sample("granular_leases_expired_total", "", in.leases_expired_total);
 
-  w.family("granular_run_strain", "gauge", "Shear strain reached by a running run.");
+  // Labels that change during a run (its phase) go on an info gauge of their own, so the
+  // numbers of one run stay one series each.
+  w.family("granular_run_info", "gauge",
+           "A running run: its name, worker and phase as labels, value 1.");
   for (const v1::RunProgress& p : in.running)
-    w.sample("granular_run_strain",
+    w.sample("granular_run_info",
              label("run", p.run_id()) + "," + label("name", p.name()) + "," +
                  label("worker", p.worker()) + "," + label("phase", p.phase()),
-             number(p.strain()));
+             1);
+  w.family("granular_run_strain", "gauge", "Shear strain reached by a running run.");
+  for (const v1::RunProgress& p : in.running)
+    w.sample("granular_run_strain", label("run", p.run_id()), number(p.strain()));
   w.family("granular_run_target_strain", "gauge", "Shear strain a running run goes to.");
   for (const v1::RunProgress& p : in.running)
     w.sample("granular_run_target_strain", label("run", p.run_id()), number(p.target_strain()));
@@ -143,6 +151,27 @@ std::string metrics_text(const MetricsInput& in) {
   w.family("granular_artifact_bytes", "gauge", "Bytes of the archives and checkpoints stored.");
   w.sample("granular_artifact_bytes", "", g.artifact_bytes);
   return w.text();
+}
+
+MetricsInput gather_metrics(db::Store& store, const ProgressBoard& board, const RpcStats& rpcs,
+                            std::chrono::milliseconds lease, std::chrono::milliseconds heartbeat,
+                            const std::filesystem::path& data) {
+  MetricsInput in;
+  const std::int64_t now = now_ms();
+  in.store = store.gauges(now, 2 * heartbeat.count(), lease.count());
+  in.leases_expired_total = store.leases_expired_total();
+  in.rpcs = rpcs.snapshot();
+  for (v1::RunProgress& p : board.all()) {
+    const std::optional<db::RunRecord> run = store.get_run(p.run_id());
+    if (run && run->state == db::RunState::Running) in.running.push_back(std::move(p));
+  }
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal"}) {
+    const auto bytes = std::filesystem::file_size(data / (std::string("granular.db") + suffix), ec);
+    if (!ec) in.store_file_bytes += static_cast<std::int64_t>(bytes);
+  }
+  in.write_held_ms = store.write_held_ms();
+  return in;
 }
 
 }  // namespace granular::server

@@ -4,13 +4,17 @@
 // count are listed in docs/service.md ("Metrics").
 #pragma once
 
+#include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "db/store.hpp"
 #include "db/types.hpp"
 #include "granular/v1/service.pb.h"
+#include "server/progress_board.hpp"
 #include "server/rpc_stats.hpp"
 
 namespace granular::server {
@@ -26,6 +30,14 @@ struct MetricsInput {
 };
 
 std::string metrics_text(const MetricsInput& in);
+
+// One scrape's input from the server's parts: the store's gauges (leases expiring within two
+// heartbeats, workers heard from within a lease), the calls, and the runs on the progress
+// board that the store still has RUNNING (a run whose lease expired stays on the board until
+// it is claimed again), the sizes of the store's files in `data`.
+MetricsInput gather_metrics(db::Store& store, const ProgressBoard& board, const RpcStats& rpcs,
+                            std::chrono::milliseconds lease, std::chrono::milliseconds heartbeat,
+                            const std::filesystem::path& data);
 
 // A label value as the text format wants it: backslash, double quote and newline escaped.
 std::string label_value(const std::string& value);

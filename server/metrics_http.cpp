@@ -3,6 +3,9 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
+#include <chrono>
+#include <memory>
 #include <stdexcept>
 
 namespace granular::server {
@@ -45,7 +48,15 @@ int MetricsHttp::start(const std::string& listen) {
   else if (!http_->bind_to_port(host, port))
     port = -1;
   if (port <= 0) throw std::runtime_error("cannot listen for metrics on " + listen);
-  thread_ = std::thread([this] { http_->listen_after_bind(); });
+  // stop() is ignored until the listening loop runs, so a destructor called right after
+  // start() would wait forever: start() returns only once the loop runs (or has ended).
+  auto ended = std::make_shared<std::atomic<bool>>(false);
+  thread_ = std::thread([this, ended] {
+    http_->listen_after_bind();
+    *ended = true;
+  });
+  while (!http_->is_running() && !*ended)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return port;
 }
 

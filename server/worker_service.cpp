@@ -228,6 +228,17 @@ grpc::Status WorkerServiceImpl::UploadArtifact(grpc::ServerContext* ctx,
     // before they replace anything (a refused upload leaves the stored file in place).
     const std::optional<db::RunRecord> run = store_.get_run(h.run_id());
     if (!run) return not_found("run", h.run_id());
+    // The worker sends no heartbeat while it waits for this call: the lease is renewed before
+    // the check, which takes at most half a lease (server/main.cpp).
+    if (!store_
+             .heartbeat(h.run_id(), h.worker_id(), lease_.lease.count(), run->progress_strain,
+                        now_ms())
+             .lease_ok) {
+      const grpc::Status lost = check_lease(h.run_id(), h.worker_id());
+      return lost.ok() ? failed_precondition("LEASE", h.run_id(),
+                                             "the lease of run " + h.run_id() + " ended")
+                       : lost;
+    }
     check_artifact(upload->staged_path(), h.kind(), *run, verify_);
     // The lease may have moved on while the bytes travelled: the file replaces the previous
     // version only if the lease is still held, so a worker that lost its run cannot replace the

@@ -113,7 +113,10 @@ class Reporter {
         }
         // A cancelled run is no longer ours: its uploads would be refused as from a worker
         // without the lease, and the run would read as lost instead of cancelled.
-        for (auto& [kind, path] : uploads) {
+        // One file at a time, each taken off the list once sent or dropped: after a failure
+        // only the ones not yet sent go back in the queue.
+        while (!uploads.empty()) {
+          const auto& [kind, path] = uploads.front();
           try {
             if (!cancelled_) link_.upload(run_id_, kind, path);
           } catch (const RpcError& e) {
@@ -124,8 +127,8 @@ class Reporter {
                           e.what());
           }
           fs::remove(path);
+          uploads.erase(uploads.begin());
         }
-        uploads.clear();
       } catch (const LeaseLost& e) {
         // The store may end a cancelled run between this worker's heartbeat and its upload: a
         // heartbeat says which it was (a cancelled run's reply carries the cancel).

@@ -117,6 +117,36 @@ TEST_F(QueueTest, AClaimOnAnEmptyQueueReturnsNothing) {
   EXPECT_FALSE(store().claim_run("w", kLease, 1));
 }
 
+// The metrics' gauges (server/metrics.hpp): an idle worker that keeps polling is heard from,
+// expired leases are counted once, and the queue, lease and artifact numbers are the store's.
+TEST_F(QueueTest, GaugesCountWhatTheStoreHolds) {
+  store().register_worker("idle", "h", 1, 1000);
+  EXPECT_FALSE(store().claim_run("idle", kLease, 50'000));  // an empty queue
+  EXPECT_EQ(store().list_workers()[0].last_seen, 50'000) << "a poll with no work is heard";
+  EXPECT_EQ(store().gauges(50'000, 0, 1000).workers_seen, 1);
+  EXPECT_EQ(store().gauges(60'000, 0, 1000).workers_seen, 0);
+
+  const auto out = store().submit_study(make_study("gauges", 3, 700), 60'000);
+  ASSERT_TRUE(store().claim_run("w", 1000, 60'000));
+  StoreGauges g = store().gauges(60'000, 500, 30'000);
+  EXPECT_EQ(g.studies_running, 1);
+  EXPECT_EQ(g.runs.queued, 2);
+  EXPECT_EQ(g.runs.running, 1);
+  EXPECT_EQ(g.claimable, 2);
+  EXPECT_EQ(g.leases_expiring, 0) << "ends at 61 000, after 60 000 + 500";
+  EXPECT_EQ(store().gauges(60'000, 1500, 30'000).leases_expiring, 1);
+  EXPECT_EQ(g.workers_known, 1) << "w claimed without registering: only idle is known";
+  store().put_artifact(out.run_ids[0], "archive", "/x", 1234, std::string(64, 'a'), 60'000);
+  g = store().gauges(60'000, 0, 30'000);
+  EXPECT_EQ(g.artifacts, 1);
+  EXPECT_EQ(g.artifact_bytes, 1234);
+
+  EXPECT_EQ(store().leases_expired_total(), 0);
+  EXPECT_EQ(store().expire_leases(61'000), 1);
+  EXPECT_EQ(store().expire_leases(62'000), 0);
+  EXPECT_EQ(store().leases_expired_total(), 1);
+}
+
 TEST_F(QueueTest, BadLeaseArgumentsAreRefusedNamingThem) {
   EXPECT_NE(refusal([&] { store().claim_run("w", 0, 1); }).find("lease_ms"), std::string::npos);
   EXPECT_NE(refusal([&] { store().claim_run("", kLease, 1); }).find("worker_id"),

@@ -48,14 +48,14 @@ TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
             1);
 
   start_worker("w1");
-  // While it runs: a run in flight shows its strain on the board.
+  // While it runs: a run in flight shows on the info gauge with its worker.
   bool saw_running = false;
   ASSERT_TRUE(eventually(
       [&] {
         const testing::PromText t = scrape(port);
         if (t.value("granular_runs", {{"state", "RUNNING"}}) >= 1) {
           for (const testing::PromSample& s : t.samples)
-            if (s.name == "granular_run_strain" && s.labels.at("worker") == "w1") saw_running = true;
+            if (s.name == "granular_run_info" && s.labels.at("worker") == "w1") saw_running = true;
         }
         return saw_running;
       },

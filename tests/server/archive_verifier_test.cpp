@@ -60,7 +60,7 @@ TEST(ArchiveVerifier, TheRealProgramSummarisesASoundArchiveAndRefusesGarbage) {
   EXPECT_TRUE(contains(msg, "not an HDF5 file")) << msg;
 }
 
-TEST(ArchiveVerifier, ACrashAHangOrNoSummaryRefusesTheFile) {
+TEST(ArchiveVerifier, ACrashOrNoSummaryRefusesTheFileAndAHangIsUnavailable) {
   TempDir dir;
   const auto file = dir / "any.h5";
   std::ofstream(file) << "x";

@@ -2,7 +2,10 @@
 // numbers it was given, escapes label values, and its histograms are cumulative up to +Inf.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "server/metrics.hpp"
+#include "tests/support/in_process_server.hpp"
 #include "tests/support/prometheus_text.hpp"
 
 namespace granular::server {
@@ -56,8 +59,11 @@ TEST(Metrics, TheTextParsesAndCarriesEveryNumber) {
   EXPECT_EQ(t.value("granular_artifact_bytes"), 123456789);
   EXPECT_EQ(t.value("granular_store_bytes"), 4096);
   EXPECT_EQ(t.value("granular_store_write_held_seconds"), 1.5);
-  // The run's labels, escapes undone.
-  EXPECT_EQ(t.value("granular_run_strain", {{"name", "A \"quoted\" \\ name\nnext"}}), 0.25);
+  // The run's labels, escapes undone, on its info gauge; its numbers by run id alone.
+  EXPECT_EQ(
+      t.value("granular_run_info", {{"name", "A \"quoted\" \\ name\nnext"}, {"phase", "shearing"}}),
+      1);
+  EXPECT_EQ(t.value("granular_run_strain", {{"run", "run-1"}}), 0.25);
   EXPECT_EQ(t.value("granular_run_target_strain", {{"run", "run-1"}}), 4.0);
   EXPECT_EQ(t.value("granular_run_steps_per_second", {{"run", "run-1"}}), 812.5);
 
@@ -67,17 +73,51 @@ TEST(Metrics, TheTextParsesAndCarriesEveryNumber) {
   EXPECT_EQ(t.value("granular_rpc_duration_seconds_count", {{"method", m}}), 3);
   EXPECT_NEAR(t.value("granular_rpc_duration_seconds_sum", {{"method", m}}), 20.0304, 1e-12);
   EXPECT_EQ(t.value("granular_rpc_duration_seconds_bucket", {{"method", m}, {"le", "0.001"}}), 1);
-  EXPECT_EQ(t.value("granular_rpc_duration_seconds_bucket", {{"method", m}, {"le", "0.050000000000000003"}}),
-            2);
+  EXPECT_EQ(t.value("granular_rpc_duration_seconds_bucket", {{"method", m}, {"le", "0.05"}}), 2);
+  EXPECT_EQ(t.value("granular_rpc_duration_seconds_bucket", {{"method", m}, {"le", "0.1"}}), 2);
   EXPECT_EQ(t.value("granular_rpc_duration_seconds_bucket", {{"method", m}, {"le", "10"}}), 2);
   EXPECT_EQ(t.value("granular_rpc_duration_seconds_bucket", {{"method", m}, {"le", "+Inf"}}), 3);
-  // Cumulative: never decreasing along le.
-  double last = 0;
+  // Cumulative: never decreasing along le, method by method.
+  std::map<std::string, double> last;
   for (const testing::PromSample& s : t.samples)
     if (s.name == "granular_rpc_duration_seconds_bucket") {
-      EXPECT_GE(s.value, last) << s.labels.at("le");
-      last = s.value;
+      double& before = last[s.labels.at("method")];
+      EXPECT_GE(s.value, before) << s.labels.at("le");
+      before = s.value;
     }
+}
+
+// Only runs the store still has RUNNING are reported: a run whose lease expired stays on the
+// progress board until it is claimed again.
+TEST(Metrics, OnlyRunsStillRunningAreReported) {
+  testing::InProcessServer server;
+  server.submit(R"({"name": "m", "case": "A", "sizeSpans": [0.0], "seeds": [1, 2],
+                    "particles": 60, "targetStrain": 0.05, "lambdaMax": 2})");
+  v1::ClaimRunRequest claim;
+  claim.set_worker_id("w1");
+  v1::ClaimRunResponse claimed;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(server.worker_stub().ClaimRun(&ctx, claim, &claimed).ok());
+  const std::string running = claimed.run().run_id();
+  std::string queued;
+  for (const db::RunRecord& r : server.store().list_runs(claimed.run().study_id(), {}).items)
+    if (r.id != running) queued = r.id;
+  ASSERT_FALSE(queued.empty());
+  ProgressBoard board;
+  for (const std::string& id : {running, queued}) {
+    v1::RunProgress p;
+    p.set_run_id(id);
+    board.update(id, p);
+  }
+  RpcStats rpcs;
+  const MetricsInput in = gather_metrics(server.store(), board, rpcs, std::chrono::seconds(30),
+                                         std::chrono::seconds(5), server.dir());
+  ASSERT_EQ(in.running.size(), 1u);
+  EXPECT_EQ(in.running[0].run_id(), running);
+  EXPECT_EQ(in.store.runs.running, 1);
+  EXPECT_EQ(in.store.runs.queued, 1);
+  EXPECT_EQ(in.store.claimable, 1);
+  EXPECT_GT(in.store_file_bytes, 0);
 }
 
 TEST(Metrics, TheReaderRefusesWhatIsNotTheFormat) {
@@ -85,6 +125,11 @@ TEST(Metrics, TheReaderRefusesWhatIsNotTheFormat) {
   EXPECT_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x} 1\n"),
                std::runtime_error);
   EXPECT_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na one\n"),
+               std::runtime_error);
+  EXPECT_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na 1\na 2\n"),
+               std::runtime_error);
+  EXPECT_THROW(testing::parse_prometheus_text("# HELP h b\n# TYPE h histogram\n"
+                                              "h_bucket{le=\"+Inf\"} 2\nh_count 3\n"),
                std::runtime_error);
   EXPECT_NO_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x\"} 1\n"));
 }

@@ -16,11 +16,11 @@
 
 namespace granular::archive::testing {
 
-// A fresh folder under the system's temporary folder, removed with everything in it.
 inline bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
+// A fresh folder under the system's temporary folder, removed with everything in it.
 class TempDir {
  public:
   TempDir() {

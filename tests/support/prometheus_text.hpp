@@ -25,7 +25,8 @@ struct PromText {
 
   // The value of the one sample of that name whose labels include `labels`; throws when none
   // or several match.
-  double value(const std::string& name, const std::map<std::string, std::string>& labels = {}) const {
+  double value(const std::string& name,
+               const std::map<std::string, std::string>& labels = {}) const {
     const PromSample* found = nullptr;
     for (const PromSample& s : samples) {
       if (s.name != name) continue;
@@ -119,13 +120,36 @@ inline PromText parse_prometheus_text(const std::string& text) {
     std::string family = s.name;
     for (const char* suffix : {"_bucket", "_sum", "_count"}) {
       const std::string suf = suffix;
-      if (family.size() > suf.size() && family.compare(family.size() - suf.size(), suf.size(), suf) == 0 &&
+      if (family.size() > suf.size() &&
+          family.compare(family.size() - suf.size(), suf.size(), suf) == 0 &&
           out.types.count(family.substr(0, family.size() - suf.size())) &&
           out.types[family.substr(0, family.size() - suf.size())] == "histogram")
         family = family.substr(0, family.size() - suf.size());
     }
     if (!out.types.count(family)) fail("a sample of a family without # TYPE");
+    for (const PromSample& other : out.samples)
+      if (other.name == s.name && other.labels == s.labels) fail("a sample given twice");
     out.samples.push_back(std::move(s));
+  }
+  // A histogram's +Inf bucket counts every observation: it is its _count.
+  for (const auto& [family, type] : out.types) {
+    if (type != "histogram") continue;
+    for (const PromSample& count : out.samples) {
+      if (count.name != family + "_count") continue;
+      bool found = false;
+      for (const PromSample& b : out.samples) {
+        if (b.name != family + "_bucket" || b.labels.count("le") == 0 ||
+            b.labels.at("le") != "+Inf")
+          continue;
+        auto labels = b.labels;
+        labels.erase("le");
+        if (labels != count.labels) continue;
+        found = true;
+        if (b.value != count.value)
+          throw std::runtime_error(family + ": the +Inf bucket is not the _count");
+      }
+      if (!found) throw std::runtime_error(family + ": a _count without its +Inf bucket");
+    }
   }
   return out;
 }
