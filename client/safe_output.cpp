@@ -34,11 +34,24 @@ void ControlFreeBuf::put(unsigned char c) {
       return;
     }
     destination_->sputc(static_cast<char>(0xC2));
+    if (c >= 0xA0 && c <= 0xBF) {  // U+00A0-U+00BF: the character's second byte
+      destination_->sputc(static_cast<char>(c));
+      return;
+    }
   }
+  // A continuation byte of a character begun (0x80-0x9F among them: the second byte of Δ, σ,
+  // €...) is part of that character, not a C1 control.
+  if (continuation_ > 0 && c >= 0x80 && c <= 0xBF) {
+    --continuation_;
+    destination_->sputc(static_cast<char>(c));
+    return;
+  }
+  continuation_ = 0;
   if (c == 0xC2) {
     pending_c2_ = true;
     return;
   }
+  if (c >= 0xC3 && c <= 0xF4) continuation_ = c <= 0xDF ? 1 : c <= 0xEF ? 2 : 3;
   // C0 but tab and newline, DEL, and a lone byte of the C1 range (not UTF-8, but a terminal
   // in 8-bit mode reads 0x9B as a control sequence).
   if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F || (c >= 0x80 && c <= 0x9F)) {

@@ -33,6 +33,7 @@ class ControlFreeBuf final : public std::streambuf {
 
   std::streambuf* destination_;
   bool pending_c2_ = false;  // a 0xC2 lead byte, held until the next byte says if it is C1
+  int continuation_ = 0;     // continuation bytes still due to the UTF-8 character begun
 };
 
 // Writes the program's own control sequence to `out`: unchanged through a ControlFreeBuf, and

@@ -35,6 +35,17 @@ TEST(SafeOutput, ControlCharactersOfTheDataAreShownAsText) {
             "lone \\x9b31m");  // not UTF-8, still a CSI
 }
 
+// Continuation bytes 0x80-0x9F belong to many characters (Δ is CE 94, σ CF 83, € E2 82 AC):
+// the results table's header "Δσyy/P" once came out as "Î\x94Ï\x83yy/P".
+TEST(SafeOutput, CharactersWithContinuationBytesInTheC1RangePassWhole) {
+  EXPECT_EQ(filtered("Δσyy/P Δσxy/P"), "Δσyy/P Δσxy/P");
+  EXPECT_EQ(filtered("€ 5, γ̇, 𝜈, é"), "€ 5, γ̇, 𝜈, é");
+  // A continuation byte beyond its character's length is lone again.
+  EXPECT_EQ(filtered("\xce\x94\x9b"), "\xce\x94\\x9b");
+  // A lead byte cut short by ASCII: the ASCII is judged on its own.
+  EXPECT_EQ(filtered("\xe2\x1b"), "\xe2\\x1b");
+}
+
 TEST(SafeOutput, ACharacterSplitAcrossWritesIsJudgedWhole) {
   std::ostringstream out;
   {
