@@ -17,10 +17,10 @@ bool is_hex_digest(const std::string& s) {
 // A text from the file, quoted when it is printable ASCII of modest length, else described:
 // a refusal must not carry the file's arbitrary bytes on.
 std::string printable(const std::string& s) {
-  const bool plain = s.size() <= 128 && std::all_of(s.begin(), s.end(), [](char c) {
-                       return c >= 0x20 && c < 0x7f;
-                     });
-  if (!plain) return std::string("(").append(std::to_string(s.size())).append(" bytes, not plain text)");
+  const bool plain = s.size() <= 128 &&
+                     std::all_of(s.begin(), s.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
+  if (!plain)
+    return std::string("(").append(std::to_string(s.size())).append(" bytes, not plain text)");
   std::string quoted(1, '"');
   quoted.append(s).push_back('"');
   return quoted;

@@ -252,11 +252,16 @@ StoreGauges Store::gauges(std::int64_t now_ms, std::int64_t expiring_ms, std::in
     while (q->step()) {
       const std::string state = q->text(0);
       const std::int64_t n = q->int64(1);
-      if (state == "QUEUED") g.studies_queued = n;
-      else if (state == "RUNNING") g.studies_running = n;
-      else if (state == "SUCCEEDED") g.studies_succeeded = n;
-      else if (state == "FAILED") g.studies_failed = n;
-      else if (state == "CANCELLED") g.studies_cancelled = n;
+      if (state == "QUEUED")
+        g.studies_queued = n;
+      else if (state == "RUNNING")
+        g.studies_running = n;
+      else if (state == "SUCCEEDED")
+        g.studies_succeeded = n;
+      else if (state == "FAILED")
+        g.studies_failed = n;
+      else if (state == "CANCELLED")
+        g.studies_cancelled = n;
     }
   }
   {

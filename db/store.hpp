@@ -3,9 +3,9 @@
 //
 // Thread safety: one Store may be shared by threads. The methods that write lock the writer's
 // connection; the methods that only read (get_*, list_*, series, result, results_of_study,
-// count_runs_by_state, gauges, find_run_by_name) have a connection of their own: in WAL mode a reader
-// sees the last committed state and never waits for a writer, so a submit of 100 000 runs does
-// not hold up lists and lookups. Several Stores, in threads or processes, may also open the
+// count_runs_by_state, gauges, find_run_by_name) have a connection of their own: in WAL mode a
+// reader sees the last committed state and never waits for a writer, so a submit of 100 000 runs
+// does not hold up lists and lookups. Several Stores, in threads or processes, may also open the
 // same file: every write is one BEGIN IMMEDIATE transaction, so SQLite's file lock serialises
 // them and a run is claimed by exactly one of them.
 //

@@ -27,12 +27,12 @@ struct RunCounts {
 
 // What the store holds, at one moment, for the server's metrics (server/metrics.hpp).
 struct StoreGauges {
-  std::int64_t studies_queued = 0, studies_running = 0, studies_succeeded = 0,
-               studies_failed = 0, studies_cancelled = 0;
+  std::int64_t studies_queued = 0, studies_running = 0, studies_succeeded = 0, studies_failed = 0,
+               studies_cancelled = 0;
   RunCounts runs;
-  std::int64_t claimable = 0;       // queued runs a worker may claim now (the queue's depth)
-  std::int64_t leases_expiring = 0; // running runs whose lease ends within the window
-  std::int64_t workers_seen = 0;    // workers heard from within the window
+  std::int64_t claimable = 0;        // queued runs a worker may claim now (the queue's depth)
+  std::int64_t leases_expiring = 0;  // running runs whose lease ends within the window
+  std::int64_t workers_seen = 0;     // workers heard from within the window
   std::int64_t workers_known = 0;
   std::int64_t artifacts = 0, artifact_bytes = 0;
 };

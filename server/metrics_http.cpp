@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <memory>
 #include <stdexcept>
@@ -35,12 +36,11 @@ int MetricsHttp::start(const std::string& listen) {
   std::string host = listen.substr(0, colon);
   if (host.size() > 2 && host.front() == '[' && host.back() == ']')
     host = host.substr(1, host.size() - 2);
-  int port = 0;
-  try {
-    port = std::stoi(listen.substr(colon + 1));
-  } catch (const std::exception&) {
+  int port = -1;
+  const std::string digits = listen.substr(colon + 1);
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), port);
+  if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size())
     throw std::runtime_error("metrics address \"" + listen + "\" has no port number");
-  }
   if (port < 0 || port > 65535)
     throw std::runtime_error("metrics port " + std::to_string(port) + " is not in 0..65535");
   if (port == 0)

@@ -23,7 +23,7 @@ class RpcStats {
                                                       0.1,   0.25,   0.5,   1.0,  2.5,   10.0};
 
   struct Method {
-    std::map<int, std::int64_t> calls_by_code;   // grpc::StatusCode -> calls
+    std::map<int, std::int64_t> calls_by_code;                // grpc::StatusCode -> calls
     std::array<std::int64_t, kBuckets.size() + 1> buckets{};  // non-cumulative, last is +Inf
     double seconds = 0.0;
     std::int64_t calls = 0;

@@ -19,7 +19,8 @@ testing::PromText scrape(int port) {
   http.set_read_timeout(10, 0);
   const auto res = http.Get("/metrics");
   if (!res) throw std::runtime_error("GET /metrics failed: " + httplib::to_string(res.error()));
-  if (res->status != 200) throw std::runtime_error("GET /metrics: HTTP " + std::to_string(res->status));
+  if (res->status != 200)
+    throw std::runtime_error("GET /metrics: HTTP " + std::to_string(res->status));
   EXPECT_EQ(res->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
   return testing::parse_prometheus_text(res->body);
 }

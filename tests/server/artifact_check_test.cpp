@@ -111,8 +111,9 @@ TEST_F(ArtifactCheck, AResultIsTakenOnlyWithTheFinishedArchiveThatHoldsIt) {
 
   v1::RunResult other = result;
   other.mutable_q_over_p()->set_mean(0.42);
-  expect_refused(complete(other), "q_over_p 0.41999999999999998 +- 0.029999999999999999 is not "
-                                  "the archive's 0.40999999999999998");
+  expect_refused(complete(other),
+                 "q_over_p 0.41999999999999998 +- 0.029999999999999999 is not "
+                 "the archive's 0.40999999999999998");
   other = result;
   other.set_rows(13);
   expect_refused(complete(other), "rows 13 is not the archive's 12");

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "server/metrics.hpp"
+#include "server/metrics_http.hpp"
 #include "tests/support/in_process_server.hpp"
 #include "tests/support/prometheus_text.hpp"
 
@@ -132,6 +133,26 @@ TEST(Metrics, TheReaderRefusesWhatIsNotTheFormat) {
                                               "h_bucket{le=\"+Inf\"} 2\nh_count 3\n"),
                std::runtime_error);
   EXPECT_NO_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x\"} 1\n"));
+}
+
+}  // namespace
+}  // namespace granular::server
+
+namespace granular::server {
+namespace {
+
+// --metrics-listen is parsed whole: a port with trailing text is refused, not read as 12.
+TEST(MetricsHttp, AnAddressThatIsNotHostColonPortIsRefusedNamingIt) {
+  for (const char* bad : {"127.0.0.1:12abc", "127.0.0.1:", "127.0.0.1", "127.0.0.1:70000"}) {
+    SCOPED_TRACE(bad);
+    MetricsHttp http([] { return std::string(); });
+    try {
+      http.start(bad);
+      ADD_FAILURE() << "accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("metrics"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
