@@ -17,12 +17,9 @@ add_library(granular_server_lib STATIC
   worker_service.cpp
 )
 target_include_directories(granular_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
-# cpp-httplib (Debian's libcpp-httplib-dev) serves the metrics' HTTP endpoint.
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(granular_server_lib PUBLIC
-  granular_study granular_db granular_archive granular_picture granular_access
-  gRPC::grpc++ nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE PkgConfig::HTTPLIB)
+  granular_study granular_db granular_archive granular_picture granular_access granular_http
+  gRPC::grpc++ nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(granular_server_lib PRIVATE ${GRANULAR_WARNINGS})
 
 add_executable(granular-server main.cpp)

@@ -3,31 +3,25 @@
 #pragma once
 
 #include <functional>
-#include <memory>
 #include <string>
-#include <thread>
 
-namespace httplib {
-class Server;
-}
+#include "http/listener.hpp"
 
 namespace granular::server {
 
 class MetricsHttp {
  public:
   explicit MetricsHttp(std::function<std::string()> render);
-  ~MetricsHttp();  // stops serving
   MetricsHttp(const MetricsHttp&) = delete;
   MetricsHttp& operator=(const MetricsHttp&) = delete;
 
   // Listens on "HOST:PORT" (port 0: any free one) and returns the port; std::runtime_error
   // naming the address when it cannot be bound.
-  int start(const std::string& listen);
+  int start(const std::string& listen) { return listener_.start(listen, "metrics"); }
 
  private:
   std::function<std::string()> render_;
-  std::unique_ptr<httplib::Server> http_;
-  std::thread thread_;
+  http::Listener listener_{4};
 };
 
 }  // namespace granular::server

@@ -29,8 +29,9 @@ granular_unit_tests(db granular_db)
 granular_unit_tests(archive granular_archive granular_protocol)
 granular_unit_tests(access granular_access)
 granular_unit_tests(client granular_client_lib)
+granular_unit_tests(dashboard granular_dashboard_lib granular_server_lib)
 # The server's and the worker's libraries in process (tests/support/in_process_server.hpp).
-granular_unit_tests(server granular_server_lib)
+granular_unit_tests(server granular_server_lib granular_dashboard_lib)
 # The child-process archive check runs the real program.
 target_compile_definitions(server_test PRIVATE GRANULAR_SERVER_BIN="$<TARGET_FILE:granular-server>")
 add_dependencies(server_test granular-server)
@@ -74,20 +75,29 @@ endif()
 # `granular-worker serve` and granular processes on 127.0.0.1, with SQLite and HDF5 files in
 # temporary folders. The binaries' paths are compiled in, and building a test builds them. They
 # spawn simulations, so they run one at a time (RESOURCE_LOCK), never beside each other.
-add_library(granular_integration_support STATIC integration/support/harness.cpp)
+# The dashboard's browser tests drive Debian's chromium, headless (tests/support/headless_browser.hpp);
+# without it they are skipped, saying so.
+find_program(GRANULAR_CHROMIUM NAMES chromium chromium-browser google-chrome)
+if(NOT GRANULAR_CHROMIUM)
+  set(GRANULAR_CHROMIUM "")
+  message(WARNING "chromium not found: the dashboard's browser tests will be skipped")
+endif()
+add_library(granular_integration_support STATIC integration/support/harness.cpp
+                                               support/headless_browser.cpp)
 target_include_directories(granular_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_integration_support
-  PUBLIC granular_study granular_archive granular_access gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
+  PUBLIC granular_study granular_archive granular_access granular_dashboard_lib gRPC::grpc++ GTest::gtest nlohmann_json::nlohmann_json hdf5::hdf5
   PRIVATE SQLite::SQLite3)
 target_compile_definitions(granular_integration_support PUBLIC
   GRANULAR_SERVER_BIN="$<TARGET_FILE:granular-server>"
   GRANULAR_WORKER_BIN="$<TARGET_FILE:granular-worker>"
-  GRANULAR_CLIENT_BIN="$<TARGET_FILE:granular>")
+  GRANULAR_CLIENT_BIN="$<TARGET_FILE:granular>"
+  GRANULAR_DASHBOARD_BIN="$<TARGET_FILE:granular-dashboard>"
+  GRANULAR_CHROMIUM="${GRANULAR_CHROMIUM}"
+  GRANULAR_TEST_ARTIFACTS="${CMAKE_BINARY_DIR}/test-artifacts")
 target_compile_options(granular_integration_support PRIVATE ${GRANULAR_WARNINGS})
-# The metrics test reads /metrics over HTTP with cpp-httplib's client.
-pkg_check_modules(TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-target_link_libraries(granular_integration_support PUBLIC PkgConfig::TEST_HTTPLIB)
-add_dependencies(granular_integration_support granular-server granular-worker granular)
+add_dependencies(granular_integration_support granular-server granular-worker granular
+                 granular-dashboard)
 
 file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
 foreach(src ${integration_sources})

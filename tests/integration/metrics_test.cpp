@@ -7,14 +7,14 @@
 #include <thread>
 
 #include "tests/integration/support/harness.hpp"
-#include "tests/support/prometheus_text.hpp"
+#include "dashboard/prometheus_text.hpp"
 
 namespace granular::integration {
 namespace {
 
 class MetricsTest : public ServiceTest {};
 
-testing::PromText scrape(int port) {
+dashboard::PromText scrape(int port) {
   httplib::Client http("127.0.0.1", port);
   http.set_read_timeout(10, 0);
   const auto res = http.Get("/metrics");
@@ -22,7 +22,7 @@ testing::PromText scrape(int port) {
   if (res->status != 200)
     throw std::runtime_error("GET /metrics: HTTP " + std::to_string(res->status));
   EXPECT_EQ(res->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
-  return testing::parse_prometheus_text(res->body);
+  return dashboard::parse_prometheus_text(res->body);
 }
 
 TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
@@ -34,13 +34,13 @@ TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
   ASSERT_TRUE(eventually([&] { return !read_text(port_file).empty(); }, 10s));
   const int port = std::stoi(read_text(port_file));
 
-  testing::PromText idle = scrape(port);
+  dashboard::PromText idle = scrape(port);
   EXPECT_EQ(idle.value("granular_runs", {{"state", "QUEUED"}}), 0);
   EXPECT_EQ(idle.value("granular_workers_registered"), 0);
 
   const v1::SubmitStudyResponse submitted = submit(tiny_study("metrics"), "metrics-1");
   const std::string study_id = submitted.study().id();
-  testing::PromText queued = scrape(port);
+  dashboard::PromText queued = scrape(port);
   EXPECT_EQ(queued.value("granular_runs", {{"state", "QUEUED"}}), 2);
   EXPECT_EQ(queued.value("granular_queue_depth"), 2);
   EXPECT_EQ(queued.value("granular_studies", {{"state", "QUEUED"}}), 1);
@@ -53,9 +53,9 @@ TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
   bool saw_running = false;
   ASSERT_TRUE(eventually(
       [&] {
-        const testing::PromText t = scrape(port);
+        const dashboard::PromText t = scrape(port);
         if (t.value("granular_runs", {{"state", "RUNNING"}}) >= 1) {
-          for (const testing::PromSample& s : t.samples)
+          for (const dashboard::PromSample& s : t.samples)
             if (s.name == "granular_run_info" && s.labels.at("worker") == "w1") saw_running = true;
         }
         return saw_running;
@@ -64,7 +64,7 @@ TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
   const v1::StudyRecord study = wait_study_ended(study_id, 240s);
   ASSERT_EQ(study.state(), v1::RUN_STATE_SUCCEEDED);
 
-  const testing::PromText done = scrape(port);
+  const dashboard::PromText done = scrape(port);
   EXPECT_EQ(done.value("granular_runs", {{"state", "SUCCEEDED"}}), study.counts().succeeded());
   EXPECT_EQ(done.value("granular_runs", {{"state", "RUNNING"}}), 0);
   EXPECT_EQ(done.value("granular_studies", {{"state", "SUCCEEDED"}}), 1);

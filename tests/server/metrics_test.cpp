@@ -7,7 +7,7 @@
 #include "server/metrics.hpp"
 #include "server/metrics_http.hpp"
 #include "tests/support/in_process_server.hpp"
-#include "tests/support/prometheus_text.hpp"
+#include "dashboard/prometheus_text.hpp"
 
 namespace granular::server {
 namespace {
@@ -41,7 +41,7 @@ TEST(Metrics, TheTextParsesAndCarriesEveryNumber) {
   p.set_steps_per_second(812.5);
   in.running = {p};
 
-  const testing::PromText t = testing::parse_prometheus_text(metrics_text(in));
+  const dashboard::PromText t = dashboard::parse_prometheus_text(metrics_text(in));
   EXPECT_EQ(t.types.at("granular_runs"), "gauge");
   EXPECT_EQ(t.types.at("granular_rpc_calls_total"), "counter");
   EXPECT_EQ(t.types.at("granular_rpc_duration_seconds"), "histogram");
@@ -80,7 +80,7 @@ TEST(Metrics, TheTextParsesAndCarriesEveryNumber) {
   EXPECT_EQ(t.value("granular_rpc_duration_seconds_bucket", {{"method", m}, {"le", "+Inf"}}), 3);
   // Cumulative: never decreasing along le, method by method.
   std::map<std::string, double> last;
-  for (const testing::PromSample& s : t.samples)
+  for (const dashboard::PromSample& s : t.samples)
     if (s.name == "granular_rpc_duration_seconds_bucket") {
       double& before = last[s.labels.at("method")];
       EXPECT_GE(s.value, before) << s.labels.at("le");
@@ -122,17 +122,17 @@ TEST(Metrics, OnlyRunsStillRunningAreReported) {
 }
 
 TEST(Metrics, TheReaderRefusesWhatIsNotTheFormat) {
-  EXPECT_THROW(testing::parse_prometheus_text("granular_x 1\n"), std::runtime_error);
-  EXPECT_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x} 1\n"),
+  EXPECT_THROW(dashboard::parse_prometheus_text("granular_x 1\n"), std::runtime_error);
+  EXPECT_THROW(dashboard::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x} 1\n"),
                std::runtime_error);
-  EXPECT_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na one\n"),
+  EXPECT_THROW(dashboard::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na one\n"),
                std::runtime_error);
-  EXPECT_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na 1\na 2\n"),
+  EXPECT_THROW(dashboard::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na 1\na 2\n"),
                std::runtime_error);
-  EXPECT_THROW(testing::parse_prometheus_text("# HELP h b\n# TYPE h histogram\n"
+  EXPECT_THROW(dashboard::parse_prometheus_text("# HELP h b\n# TYPE h histogram\n"
                                               "h_bucket{le=\"+Inf\"} 2\nh_count 3\n"),
                std::runtime_error);
-  EXPECT_NO_THROW(testing::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x\"} 1\n"));
+  EXPECT_NO_THROW(dashboard::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x\"} 1\n"));
 }
 
 }  // namespace

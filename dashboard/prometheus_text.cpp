@@ -1,58 +1,45 @@
-// A reader of the Prometheus text format (version 0.0.4) strict enough to check what the
-// server writes: every sample's family announced by # HELP and # TYPE before it, names and
-// label names of the allowed characters, label values with their escapes, numbers that parse.
-#pragma once
+#include "dashboard/prometheus_text.hpp"
 
 #include <cmath>
 #include <cstdlib>
-#include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
-#include <string>
-#include <vector>
+#include <utility>
 
-namespace granular::testing {
+namespace granular::dashboard {
 
-struct PromSample {
-  std::string name;
-  std::map<std::string, std::string> labels;
-  double value = 0.0;
-};
+namespace {
 
-struct PromText {
-  std::map<std::string, std::string> types;  // family -> counter, gauge, histogram
-  std::vector<PromSample> samples;
-
-  // The value of the one sample of that name whose labels include `labels`; throws when none
-  // or several match.
-  double value(const std::string& name,
-               const std::map<std::string, std::string>& labels = {}) const {
-    const PromSample* found = nullptr;
-    for (const PromSample& s : samples) {
-      if (s.name != name) continue;
-      bool all = true;
-      for (const auto& [k, v] : labels) {
-        const auto it = s.labels.find(k);
-        all = all && it != s.labels.end() && it->second == v;
-      }
-      if (!all) continue;
-      if (found) throw std::runtime_error("several samples of " + name + " match");
-      found = &s;
-    }
-    if (!found) throw std::runtime_error("no sample of " + name + " matches");
-    return found->value;
-  }
-};
-
-inline bool prom_name_char(char c, bool first) {
+bool prom_name_char(char c, bool first) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || c == ':' ||
          (!first && c >= '0' && c <= '9');
 }
 
-// Throws std::runtime_error naming the line at fault.
-inline PromText parse_prometheus_text(const std::string& text) {
+}  // namespace
+
+double PromText::value(const std::string& name,
+                       const std::map<std::string, std::string>& labels) const {
+  const PromSample* found = nullptr;
+  for (const PromSample& s : samples) {
+    if (s.name != name) continue;
+    bool all = true;
+    for (const auto& [k, v] : labels) {
+      const auto it = s.labels.find(k);
+      all = all && it != s.labels.end() && it->second == v;
+    }
+    if (!all) continue;
+    if (found) throw std::runtime_error("several samples of " + name + " match");
+    found = &s;
+  }
+  if (!found) throw std::runtime_error("no sample of " + name + " matches");
+  return found->value;
+}
+
+PromText parse_prometheus_text(const std::string& text) {
   PromText out;
   std::map<std::string, bool> helped;
+  std::set<std::pair<std::string, std::map<std::string, std::string>>> seen;
   std::istringstream in(text);
   std::string line;
   int number = 0;
@@ -63,7 +50,10 @@ inline PromText parse_prometheus_text(const std::string& text) {
     ++number;
     if (line.empty()) continue;
     if (line.rfind("# HELP ", 0) == 0) {
-      helped[line.substr(7, line.find(' ', 7) - 7)] = true;
+      const std::size_t space = line.find(' ', 7);
+      const std::string family = line.substr(7, space - 7);
+      helped[family] = true;
+      out.help[family] = space == std::string::npos ? "" : line.substr(space + 1);
       continue;
     }
     if (line.rfind("# TYPE ", 0) == 0) {
@@ -127,8 +117,7 @@ inline PromText parse_prometheus_text(const std::string& text) {
         family = family.substr(0, family.size() - suf.size());
     }
     if (!out.types.count(family)) fail("a sample of a family without # TYPE");
-    for (const PromSample& other : out.samples)
-      if (other.name == s.name && other.labels == s.labels) fail("a sample given twice");
+    if (!seen.insert({s.name, s.labels}).second) fail("a sample given twice");
     out.samples.push_back(std::move(s));
   }
   // A histogram's +Inf bucket counts every observation: it is its _count.
@@ -154,4 +143,4 @@ inline PromText parse_prometheus_text(const std::string& text) {
   return out;
 }
 
-}  // namespace granular::testing
+}  // namespace granular::dashboard
