@@ -27,7 +27,9 @@ using namespace std::chrono_literals;
 
 std::atomic<bool> g_stop{false};
 
-void on_signal(int) { g_stop = true; }
+void on_signal(int) {
+  g_stop = true;
+}
 
 struct Args {
   std::string server;

@@ -14,8 +14,8 @@ nlohmann::json to_json(const google::protobuf::Message& message) {
   std::string text;
   const auto status = google::protobuf::util::MessageToJsonString(message, &text, options);
   if (!status.ok())
-    throw std::runtime_error("cannot write " + message.GetTypeName() + " as JSON: " +
-                             std::string(status.message()));
+    throw std::runtime_error("cannot write " + message.GetTypeName() +
+                             " as JSON: " + std::string(status.message()));
   return nlohmann::json::parse(text);
 }
 

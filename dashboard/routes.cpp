@@ -64,8 +64,7 @@ void answer(httplib::Response& res, const std::function<void()>& body) {
   }
 }
 
-int int_parameter(const httplib::Request& req, const char* name, int fallback, int low,
-                  int high) {
+int int_parameter(const httplib::Request& req, const char* name, int fallback, int low, int high) {
   if (!req.has_param(name)) return fallback;
   const std::string text = req.get_param_value(name);
   int value = 0;
@@ -124,7 +123,9 @@ void serve_events(httplib::Response& res, StudyReader& reader, const std::string
       "text/event-stream",
       [relay, options](std::size_t, httplib::DataSink& sink) {
         using namespace std::chrono_literals;
-        const auto stopping = [&] { return options.stopping != nullptr && options.stopping->load(); };
+        const auto stopping = [&] {
+          return options.stopping != nullptr && options.stopping->load();
+        };
         // Waits in steps of at most a second, so a stopping program is seen quickly.
         WatchRelay::Next next;
         for (auto waited = 0ms; waited < options.keep_alive && !stopping(); waited += 1000ms) {
@@ -141,8 +142,8 @@ void serve_events(httplib::Response& res, StudyReader& reader, const std::string
             text = ": waiting\n\n";
             break;
           case WatchRelay::Next::Kind::End:
-            text = "event: end\ndata: " + (next.json.empty() ? std::string("{}") : next.json) +
-                   "\n\n";
+            text =
+                "event: end\ndata: " + (next.json.empty() ? std::string("{}") : next.json) + "\n\n";
             break;
         }
         if (!sink.write(text.data(), text.size())) return false;  // the browser left
@@ -180,8 +181,7 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
   http.Get(R"(/studies/[^/]+)", page);
   http.Get(R"(/runs/[^/]+)", page);
 
-  http.Get(R"(/static/([A-Za-z0-9_.-]+))", [](const httplib::Request& req,
-                                               httplib::Response& res) {
+  http.Get(R"(/static/([A-Za-z0-9_.-]+))", [](const httplib::Request& req, httplib::Response& res) {
     secure(res);
     const Asset* asset = find_asset(req.matches[1].str());
     if (asset == nullptr || asset->name == "index.html") {
@@ -198,50 +198,49 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
                                     req.get_param_value("page_token")));
     });
   });
-  http.Get(R"(/api/studies/([^/]+))", [&reader](const httplib::Request& req,
-                                                httplib::Response& res) {
-    answer(res, [&] { send_json(res, reader.study(req.matches[1].str())); });
-  });
-  http.Get(R"(/api/studies/([^/]+)/results)", [&reader](const httplib::Request& req,
-                                                        httplib::Response& res) {
-    answer(res, [&] { send_json(res, reader.results(req.matches[1].str())); });
-  });
-  http.Get(R"(/api/studies/([^/]+)/events)", [&reader, options](const httplib::Request& req,
-                                                                httplib::Response& res) {
-    answer(res, [&] {
-      // GetStudy first, so an unknown id is a 404 rather than an event stream that ends.
-      reader.study(req.matches[1].str());
-      serve_events(res, reader, req.matches[1].str(), options);
-    });
-  });
-  http.Get(R"(/api/runs/([^/]+))", [&reader](const httplib::Request& req,
-                                             httplib::Response& res) {
+  http.Get(R"(/api/studies/([^/]+))",
+           [&reader](const httplib::Request& req, httplib::Response& res) {
+             answer(res, [&] { send_json(res, reader.study(req.matches[1].str())); });
+           });
+  http.Get(R"(/api/studies/([^/]+)/results)",
+           [&reader](const httplib::Request& req, httplib::Response& res) {
+             answer(res, [&] { send_json(res, reader.results(req.matches[1].str())); });
+           });
+  http.Get(R"(/api/studies/([^/]+)/events)",
+           [&reader, options](const httplib::Request& req, httplib::Response& res) {
+             answer(res, [&] {
+               // GetStudy first, so an unknown id is a 404 rather than an event stream that ends.
+               reader.study(req.matches[1].str());
+               serve_events(res, reader, req.matches[1].str(), options);
+             });
+           });
+  http.Get(R"(/api/runs/([^/]+))", [&reader](const httplib::Request& req, httplib::Response& res) {
     answer(res, [&] { send_json(res, reader.run(req.matches[1].str())); });
   });
-  http.Get(R"(/api/runs/([^/]+)/series)", [&reader](const httplib::Request& req,
-                                                    httplib::Response& res) {
-    answer(res, [&] { send_json(res, reader.series(req.matches[1].str())); });
-  });
-  http.Get(R"(/api/runs/([^/]+)/frame)", [&reader](const httplib::Request& req,
-                                                   httplib::Response& res) {
-    answer(res, [&] {
-      send_json(res, reader.frame(req.matches[1].str(), frame_parameter(req),
-                                  int_parameter(req, "bins", 36, 4, 360)));
-    });
-  });
-  http.Get(R"(/api/runs/([^/]+)/picture)", [&reader](const httplib::Request& req,
-                                                     httplib::Response& res) {
-    answer(res, [&] {
-      const std::string colouring =
-          req.has_param("colouring") ? req.get_param_value("colouring") : "activity";
-      const bool forces = int_parameter(req, "forces", 1, 0, 1) == 1;
-      StudyReader::Picture picture =
-          reader.picture(req.matches[1].str(), frame_parameter(req), colouring, !forces);
-      res.set_header("X-Frame-Index", std::to_string(picture.frame_index));
-      res.set_header("X-Strain", std::to_string(picture.strain));
-      res.set_content(std::move(picture.svg), "image/svg+xml");
-    });
-  });
+  http.Get(R"(/api/runs/([^/]+)/series)",
+           [&reader](const httplib::Request& req, httplib::Response& res) {
+             answer(res, [&] { send_json(res, reader.series(req.matches[1].str())); });
+           });
+  http.Get(R"(/api/runs/([^/]+)/frame)",
+           [&reader](const httplib::Request& req, httplib::Response& res) {
+             answer(res, [&] {
+               send_json(res, reader.frame(req.matches[1].str(), frame_parameter(req),
+                                           int_parameter(req, "bins", 36, 4, 360)));
+             });
+           });
+  http.Get(R"(/api/runs/([^/]+)/picture)",
+           [&reader](const httplib::Request& req, httplib::Response& res) {
+             answer(res, [&] {
+               const std::string colouring =
+                   req.has_param("colouring") ? req.get_param_value("colouring") : "activity";
+               const bool forces = int_parameter(req, "forces", 1, 0, 1) == 1;
+               StudyReader::Picture picture =
+                   reader.picture(req.matches[1].str(), frame_parameter(req), colouring, !forces);
+               res.set_header("X-Frame-Index", std::to_string(picture.frame_index));
+               res.set_header("X-Strain", std::to_string(picture.strain));
+               res.set_content(std::move(picture.svg), "image/svg+xml");
+             });
+           });
   http.Get("/api/status", [&metrics, &reader](const httplib::Request&, httplib::Response& res) {
     answer(res, [&] {
       json out = {{"server", reader.address()}, {"metrics", nullptr}};

@@ -64,8 +64,8 @@ class StudyReader {
     int frame_index = 0;
     double strain = 0.0;
   };
-  Picture picture(const std::string& run_id, const FrameChoice& frame,
-                  const std::string& colouring, bool hide_forces);
+  Picture picture(const std::string& run_id, const FrameChoice& frame, const std::string& colouring,
+                  bool hide_forces);
 
  private:
   std::string address_;

@@ -3,17 +3,19 @@
 # the service: a granular-server with its embedded SQLite store on a free loopback port, one
 # local worker with a slot per core, two small studies submitted with the `granular` client
 # (case A and case B, size spans 0 and 0.5, 150 grains, 30 % strain), watched to the end, and
-# their steady-state tables printed. Progress and logs on stderr; the tables on stdout.
+# their steady-state tables printed, and granular-dashboard serving web pages over them (its
+# address is printed; run from a terminal, the demo keeps it up until Ctrl-C). Progress and
+# logs on stderr; the tables on stdout.
 # The server's data (SQLite file, HDF5 archives) stays in ${GRANULAR_DEMO_DATA:-demo-data}/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh >&2
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >&2
-cmake --build build -j "$(nproc)" --target granular-server granular-worker granular >&2
+cmake --build build -j "$(nproc)" --target granular-server granular-worker granular granular-dashboard >&2
 
 data="${GRANULAR_DEMO_DATA:-demo-data}"
 mkdir -p "$data"
-rm -f "$data/port" "$data/metrics-port"
+rm -f "$data/port" "$data/metrics-port" "$data/dashboard-port"
 pids=()
 cleanup() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
@@ -32,6 +34,14 @@ for _ in $(seq 50); do [ -s "$data/metrics-port" ] && break; sleep 0.1; done
 [ -s "$data/metrics-port" ] || { cat "$data/server.log" >&2; echo "demo: no metrics port" >&2; exit 1; }
 metrics="http://127.0.0.1:$(cat "$data/metrics-port")/metrics"
 echo "demo: metrics (Prometheus text) at $metrics" >&2
+
+./build/dashboard/granular-dashboard --listen 127.0.0.1:0 --port-file "$data/dashboard-port" \
+  --metrics "127.0.0.1:$(cat "$data/metrics-port")" 2>"$data/dashboard.log" &
+pids+=($!)
+for _ in $(seq 50); do [ -s "$data/dashboard-port" ] && break; sleep 0.1; done
+[ -s "$data/dashboard-port" ] || { cat "$data/dashboard.log" >&2; echo "demo: the dashboard did not start" >&2; exit 1; }
+dashboard_port=$(cat "$data/dashboard-port")
+echo "demo: dashboard at http://127.0.0.1:$dashboard_port/ (log: $data/dashboard.log)" >&2
 
 ./build/worker/granular-worker serve --slots "$(nproc)" --work "$data/worker" \
   2>"$data/worker.log" &
@@ -58,3 +68,21 @@ exec 3<>"/dev/tcp/127.0.0.1/$(cat "$data/metrics-port")"
 printf 'GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n' >&3
 grep -E '^granular_(runs|studies)\{|^granular_artifact_bytes ' <&3 || true
 exec 3<&-
+
+# The dashboard's JSON API lists both studies (the pages read the same API).
+echo "== dashboard (http://127.0.0.1:$dashboard_port/)"
+exec 3<>"/dev/tcp/127.0.0.1/$dashboard_port"
+printf 'GET /api/studies HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n' >&3
+listed=$(cat <&3)
+exec 3<&-
+for id in "${studies[@]}"; do
+  case "$listed" in
+    *"\"$id\""*) echo "dashboard lists $id: http://127.0.0.1:$dashboard_port/studies/$id" ;;
+    *) echo "demo: the dashboard does not list $id" >&2; exit 1 ;;
+  esac
+done
+echo "compare both: http://127.0.0.1:$dashboard_port/compare?studies=$(IFS=,; echo "${studies[*]}")"
+if [ -t 0 ] && [ -t 1 ]; then
+  echo "demo: the server, worker and dashboard stay up; Ctrl-C to stop" >&2
+  wait
+fi

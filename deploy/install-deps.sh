@@ -18,7 +18,8 @@ packages=(
   libsqlite3-dev         # db/: the server's embedded study queue and results
   libhdf5-dev hdf5-tools # archive/: run archives (HDF5 1.10); h5dump checks them in tests
   libtinyxml2-dev        # tests: the SVG pictures are parsed as XML
-  libcpp-httplib-dev     # the server's metrics endpoint over HTTP (/metrics)
+  libcpp-httplib-dev     # HTTP: the server's metrics endpoint (/metrics) and granular-dashboard
+  chromium fonts-dejavu-core  # tests: the dashboard's pages in a real browser, headless
   clang libclang-rt-14-dev  # deploy/fuzz.sh: libFuzzer targets under the sanitizers
   clang-format           # the committed .clang-format
 )

@@ -1,5 +1,7 @@
 #include "http/listener.hpp"
 
+#include <httplib.h>
+
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -32,7 +34,9 @@ Listener::Listener(int threads) : http_(std::make_unique<httplib::Server>()) {
   http_->new_task_queue = [count] { return new httplib::ThreadPool(count); };
 }
 
-Listener::~Listener() { stop(); }
+Listener::~Listener() {
+  stop();
+}
 
 void Listener::stop() {
   http_->stop();
@@ -46,7 +50,8 @@ int Listener::start(const std::string& listen, std::string_view what) {
     port = http_->bind_to_any_port(address.host);
   else if (!http_->bind_to_port(address.host, port))
     port = -1;
-  if (port <= 0) throw std::runtime_error("cannot listen for " + std::string(what) + " on " + listen);
+  if (port <= 0)
+    throw std::runtime_error("cannot listen for " + std::string(what) + " on " + listen);
   // stop() is ignored until the listening loop runs, so a destructor called right after
   // start() would wait forever: start() returns only once the loop runs (or has ended).
   auto ended = std::make_shared<std::atomic<bool>>(false);

@@ -4,12 +4,16 @@
 // holding up the others.
 #pragma once
 
-#include <httplib.h>
-
 #include <memory>
 #include <string>
 #include <string_view>
 #include <thread>
+
+// cpp-httplib stays out of this header: it includes <resolv.h>, whose macro `_res` breaks
+// Eigen's headers in any file that includes both, Eigen second.
+namespace httplib {
+class Server;
+}
 
 namespace granular::http {
 

@@ -1,5 +1,6 @@
 #include "server/metrics_http.hpp"
 
+#include <httplib.h>
 #include <spdlog/spdlog.h>
 
 #include <utility>

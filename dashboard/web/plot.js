@@ -132,7 +132,6 @@ function cartesian(spec, W, H) {
     }
     root.append(g);
   });
-  if (spec.series.length > 1 || spec.legend) legend(root, spec.series, m.l + 10, m.t + 8);
   return root;
 }
 
@@ -166,7 +165,6 @@ function polar(spec, W, H) {
     }
     root.append(g);
   });
-  legend(root, spec.series, 8, 40);
   return root;
 }
 
@@ -176,11 +174,15 @@ function polar(spec, W, H) {
 export function figure(spec) {
   const W = spec.width || (spec.kind === 'polar' ? 340 : 440);
   const H = spec.height || (spec.kind === 'polar' ? 340 : 280);
-  const root = svg('svg', { xmlns: SVG, class: 'plot', width: W, height: H, viewBox: `0 0 ${W} ${H}`,
+  // The legend goes below the plot, where it hides no point.
+  const keyed = spec.series.length > 1 || spec.legend ? spec.series.length : 0;
+  const total = H + (keyed ? keyed * 16 + 4 : 0);
+  const root = svg('svg', { xmlns: SVG, class: 'plot', width: W, height: total, viewBox: `0 0 ${W} ${total}`,
                             'data-plot': spec.name });
-  root.append(svg('rect', { x: 0, y: 0, width: W, height: H, fill: '#ffffff' }),
+  root.append(svg('rect', { x: 0, y: 0, width: W, height: total, fill: '#ffffff' }),
               svg('text', { x: W / 2, y: 16, 'text-anchor': 'middle', 'font-size': 13, 'font-weight': 'bold', 'font-family': FONT }, spec.title || ''));
   root.append(spec.kind === 'polar' ? polar(spec, W, H) : cartesian(spec, W, H));
+  if (keyed) legend(root, spec.series, 20, H + 10);
   const box = el('div', { class: 'figure', 'data-figure': spec.name });
   box.append(root, el('div', { class: 'downloads' },
     el('button', { type: 'button', 'data-download': 'svg',

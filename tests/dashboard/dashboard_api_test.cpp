@@ -10,8 +10,8 @@
 #include <thread>
 
 #include "tests/support/in_process_server.hpp"
-// The dashboard's headers bring cpp-httplib, whose TLS headers define a macro that breaks
-// Eigen's declarations (through the server's headers) when they come first.
+// The dashboard's routes bring cpp-httplib, whose <resolv.h> defines a macro (_res) that
+// breaks Eigen's headers (through the server's) when they come second.
 #include "dashboard/assets.hpp"
 #include "dashboard/metrics_scrape.hpp"
 #include "dashboard/proto_json.hpp"
@@ -31,8 +31,7 @@ constexpr const char* kStudy =
 
 class DashboardApi : public ::testing::Test {
  protected:
-  DashboardApi()
-      : reader_(server_.address(), {}, 10s), metrics_(""), listener_(8) {
+  DashboardApi() : reader_(server_.address(), {}, 10s), metrics_(""), listener_(8) {
     options_.keep_alive = 300ms;
     add_routes(listener_.server(), reader_, metrics_, options_);
     port_ = listener_.start("127.0.0.1:0", "dashboard");
@@ -75,7 +74,8 @@ TEST_F(DashboardApi, TheApiAnswersWhatTheServiceAnswers) {
   const json one = get_json("/api/studies/" + id);
   EXPECT_EQ(one["study"], to_json(submitted.study()));
   ASSERT_EQ(one["runs"].size(), 4u);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(one["runs"][i], to_json(submitted.runs(i)));
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(one["runs"][i], to_json(submitted.runs(i)));
 
   const json results = get_json("/api/studies/" + id + "/results");
   EXPECT_TRUE(results["results"].empty());
@@ -91,8 +91,8 @@ TEST_F(DashboardApi, TheApiAnswersWhatTheServiceAnswers) {
   const json page = get_json("/api/studies?page_size=1");
   EXPECT_EQ(page["studies"].size(), 1u);
   EXPECT_NE(page["next_page_token"], "");
-  const json second = get_json("/api/studies?page_size=1&page_token=" +
-                               page["next_page_token"].get<std::string>());
+  const json second =
+      get_json("/api/studies?page_size=1&page_token=" + page["next_page_token"].get<std::string>());
   EXPECT_EQ(second["studies"].size(), 1u);
   EXPECT_NE(second["studies"][0]["id"], page["studies"][0]["id"]);
 }
@@ -134,8 +134,8 @@ TEST_F(DashboardApi, AServerThatIsDownIsA503NamingTheCall) {
 }
 
 TEST_F(DashboardApi, ThePagesAndTheirFilesComeFromTheProgram) {
-  for (const char* path : {"/", "/studies/st-0123456789abcdef", "/runs/run-1", "/compare",
-                           "/status"}) {
+  for (const char* path :
+       {"/", "/studies/st-0123456789abcdef", "/runs/run-1", "/compare", "/status"}) {
     const auto res = get(path);
     ASSERT_TRUE(res) << path;
     EXPECT_EQ(res->status, 200) << path;
@@ -164,12 +164,12 @@ TEST_F(DashboardApi, TheEventStreamRelaysWatchStudy) {
   http.set_read_timeout(10, 0);
   std::string received;
   // Reads until the first progress event and a keep-alive comment have come, then leaves.
-  const auto res = http.Get("/api/studies/" + id + "/events",
-                            [&](const char* data, std::size_t size) {
-                              received.append(data, size);
-                              return received.find(": waiting") == std::string::npos ||
-                                     received.find("event: progress") == std::string::npos;
-                            });
+  const auto res =
+      http.Get("/api/studies/" + id + "/events", [&](const char* data, std::size_t size) {
+        received.append(data, size);
+        return received.find(": waiting") == std::string::npos ||
+               received.find("event: progress") == std::string::npos;
+      });
   ASSERT_NE(received.find("event: progress\ndata: "), std::string::npos) << received;
   const std::size_t start = received.find("data: ") + 6;
   const json event = json::parse(received.substr(start, received.find('\n', start) - start));

@@ -45,9 +45,8 @@ class DashboardBrowserTest : public ServiceTest {
     const fs::path port_file = dir() / "dashboard-port";
     dashboard_ = std::make_unique<Process>(
         "dashboard",
-        std::vector<std::string>{GRANULAR_DASHBOARD_BIN, "--server", server().address(),
-                                 "--listen", "127.0.0.1:0", "--port-file", port_file.string(),
-                                 "--metrics",
+        std::vector<std::string>{GRANULAR_DASHBOARD_BIN, "--server", server().address(), "--listen",
+                                 "127.0.0.1:0", "--port-file", port_file.string(), "--metrics",
                                  "127.0.0.1:" + std::to_string(std::stoi(read_text(metrics_port)))},
         dir());
     ASSERT_TRUE(eventually([&] { return !read_text(port_file).empty(); }, 10s))
@@ -91,7 +90,8 @@ class DashboardBrowserTest : public ServiceTest {
   }
   void TearDown() override {
     if (browser_) {
-      for (const std::string& e : browser_->page_errors()) ADD_FAILURE() << "page error: " << e;
+      for (const std::string& e : browser_->page_errors())
+        ADD_FAILURE() << "page error: " << e;
     }
     browser_.reset();
     ServiceTest::TearDown();
@@ -105,9 +105,8 @@ class DashboardBrowserTest : public ServiceTest {
 
 TEST_F(DashboardBrowserTest, EveryPageShowsTheStudiesLiveAndMatchesTheService) {
   ASSERT_NO_FATAL_FAILURE(start_all());
-  const std::string id = submit(tiny_study("browser-A", "[0.0, 0.5]", 0.05, 0.02), "b-1")
-                             .study()
-                             .id();
+  const std::string id =
+      submit(tiny_study("browser-A", "[0.0, 0.5]", 0.05, 0.02), "b-1").study().id();
 
   // The studies page, open before any worker: it shows the study queued and updates itself.
   const std::string list = open("/");
@@ -126,9 +125,9 @@ TEST_F(DashboardBrowserTest, EveryPageShowsTheStudiesLiveAndMatchesTheService) {
       "[...document.querySelectorAll('#progress .bar')].some((b) => Number(b.dataset.fraction) "
       "> 0)",
       180s));
-  EXPECT_GE(std::stoi(eval(study, "document.getElementById('page').dataset.events")
-                          .get<std::string>()),
-            1);
+  EXPECT_GE(
+      std::stoi(eval(study, "document.getElementById('page').dataset.events").get<std::string>()),
+      1);
   shot(study, "study-running");
   const v1::StudyRecord done = wait_study_ended(id, 240s);
   ASSERT_EQ(done.state(), v1::RUN_STATE_SUCCEEDED);
@@ -161,43 +160,42 @@ TEST_F(DashboardBrowserTest, EveryPageShowsTheStudiesLiveAndMatchesTheService) {
   const double qp0 = results.results(0).q_over_p().mean();
   const std::string cell =
       eval(study, "document.querySelector('#results tbody tr').children[4].textContent");
-  EXPECT_NEAR(std::stod(cell.substr(0, cell.find(' '))), qp0, 1e-3 * std::abs(qp0) + 1e-12)
-      << cell;
+  EXPECT_NEAR(std::stod(cell.substr(0, cell.find(' '))), qp0, 1e-3 * std::abs(qp0) + 1e-12) << cell;
 
   // A run: its series plots hold every row; the slider picks a frame, the picture follows.
   const std::string run_id = results.results(0).run_id();
   const std::size_t rows = series(run_id).size();
   ASSERT_GT(rows, 3u);
   const std::string run = open("/runs/" + run_id);
-  EXPECT_TRUE(browser_->wait_for(run, "document.getElementById('frame')?.dataset.loading === 'no'",
-                                 60s));
-  for (const char* key : {"q_over_p", "solid_fraction", "p", "coordination", "floating_fraction",
-                          "nlgs_iterations"})
+  EXPECT_TRUE(
+      browser_->wait_for(run, "document.getElementById('frame')?.dataset.loading === 'no'", 60s));
+  for (const char* key :
+       {"q_over_p", "solid_fraction", "p", "coordination", "floating_fraction", "nlgs_iterations"})
     EXPECT_EQ(counts(run, results.results(0).name() + "-" + key),
               std::vector<int>{static_cast<int>(rows)})
         << key;
   EXPECT_EQ(eval(run, "document.querySelectorAll('rect.band').length"), 6);  // steady window
-  const int frames = std::stoi(eval(run, "document.getElementById('frame-slider').max")
-                                   .get<std::string>()) +
-                     1;
+  const int frames =
+      std::stoi(eval(run, "document.getElementById('frame-slider').max").get<std::string>()) + 1;
   ASSERT_GE(frames, 2);
   EXPECT_EQ(eval(run, "document.getElementById('frame').dataset.frame"),
             std::to_string(frames - 1));
   EXPECT_GT(eval(run, "document.querySelectorAll('#classes tbody tr').length").get<int>(), 0);
-  EXPECT_EQ(eval(run, "document.querySelectorAll('[data-plot$=\"-probability\"] circle.pt')"
-                      ".length"),
+  EXPECT_EQ(eval(run,
+                 "document.querySelectorAll('[data-plot$=\"-probability\"] circle.pt')"
+                 ".length"),
             36);  // the default 36 angular bins
   shot(run, "run-last-frame");
   eval(run,
        "(() => { const s = document.getElementById('frame-slider'); s.value = 0; "
        "s.dispatchEvent(new Event('input')); })()");
-  EXPECT_TRUE(browser_->wait_for(run, "document.getElementById('frame').dataset.frame === '0'",
+  EXPECT_TRUE(
+      browser_->wait_for(run, "document.getElementById('frame').dataset.frame === '0'", 30s));
+  EXPECT_TRUE(browser_->wait_for(run,
+                                 "document.getElementById('picture').complete && "
+                                 "document.getElementById('picture').naturalWidth > 0 && "
+                                 "document.getElementById('picture').src.includes('index=0')",
                                  30s));
-  EXPECT_TRUE(browser_->wait_for(
-      run, "document.getElementById('picture').complete && "
-           "document.getElementById('picture').naturalWidth > 0 && "
-           "document.getElementById('picture').src.includes('index=0')",
-      30s));
   const double strain0 =
       std::stod(eval(run, "document.getElementById('frame').dataset.strain").get<std::string>());
   const json first = api("/api/runs/" + run_id + "/frame?index=0");
@@ -244,19 +242,18 @@ TEST_F(DashboardBrowserTest, AStudyOfAHundredRunsLoads) {
   const std::string id = submit(json_text, "h-1").study().id();
   const auto start = std::chrono::steady_clock::now();
   const std::string tab = open("/studies/" + id);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                              start)
-                        .count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(eval(tab, "document.querySelectorAll('#progress tbody tr').length"), 100);
   RecordProperty("study_page_ms", std::to_string(ms));
   std::printf("study page of 100 runs ready in %.0f ms\n", ms);
   const auto api_start = std::chrono::steady_clock::now();
   const json status = api("/api/status");
-  std::printf("metrics scrape %.2f ms (the dashboard's own timing), /api/status %.1f ms\n",
-              status["metrics"]["scrape_ms"].get<double>(),
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                        api_start)
-                  .count());
+  std::printf(
+      "metrics scrape %.2f ms (the dashboard's own timing), /api/status %.1f ms\n",
+      status["metrics"]["scrape_ms"].get<double>(),
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - api_start)
+          .count());
 }
 
 }  // namespace

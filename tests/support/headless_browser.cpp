@@ -22,8 +22,7 @@ using Clock = std::chrono::steady_clock;
 std::vector<unsigned char> base64_decode(const std::string& text) {
   std::array<int, 256> value{};
   value.fill(-1);
-  const std::string alphabet =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   for (std::size_t i = 0; i < alphabet.size(); ++i)
     value[static_cast<unsigned char>(alphabet[i])] = static_cast<int>(i);
   std::vector<unsigned char> out;
@@ -64,7 +63,8 @@ HeadlessBrowser::HeadlessBrowser(const std::string& chromium, const std::filesys
       dup2(log_fd, 1);
       dup2(log_fd, 2);
     }
-    for (int fd = 5; fd < 1024; ++fd) close(fd);
+    for (int fd = 5; fd < 1024; ++fd)
+      close(fd);
     const std::string profile_arg = "--user-data-dir=" + profile.string();
     std::vector<std::string> args = {chromium,
                                      "--headless",
@@ -79,7 +79,8 @@ HeadlessBrowser::HeadlessBrowser(const std::string& chromium, const std::filesys
                                      profile_arg,
                                      "about:blank"};
     std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
+    for (std::string& a : args)
+      argv.push_back(a.data());
     argv.push_back(nullptr);
     execv(chromium.c_str(), argv.data());
     _exit(127);
@@ -158,8 +159,7 @@ json HeadlessBrowser::call(const std::string& method, const json& params,
         continue;
       }
       if (reply["id"] != id) continue;
-      if (reply.contains("error"))
-        throw std::runtime_error(method + ": " + reply["error"].dump());
+      if (reply.contains("error")) throw std::runtime_error(method + ": " + reply["error"].dump());
       return reply.value("result", json::object());
     }
     const auto left =
@@ -176,8 +176,8 @@ json HeadlessBrowser::call(const std::string& method, const json& params,
 
 std::string HeadlessBrowser::open(const std::string& url, int width, int height) {
   const json target = call("Target.createTarget", {{"url", "about:blank"}});
-  const json attached = call("Target.attachToTarget",
-                             {{"targetId", target["targetId"]}, {"flatten", true}});
+  const json attached =
+      call("Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}});
   const std::string session = attached["sessionId"];
   call("Runtime.enable", json::object(), session);
   call("Page.enable", json::object(), session);
@@ -195,11 +195,9 @@ void HeadlessBrowser::navigate(const std::string& session, const std::string& ur
 }
 
 json HeadlessBrowser::eval(const std::string& session, const std::string& expression) {
-  const json result = call("Runtime.evaluate",
-                           {{"expression", expression},
-                            {"returnByValue", true},
-                            {"awaitPromise", true}},
-                           session);
+  const json result =
+      call("Runtime.evaluate",
+           {{"expression", expression}, {"returnByValue", true}, {"awaitPromise", true}}, session);
   if (result.contains("exceptionDetails")) {
     const json& d = result["exceptionDetails"];
     std::string text = d.value("text", "exception");
@@ -227,19 +225,17 @@ bool HeadlessBrowser::wait_for(const std::string& session, const std::string& ex
 void HeadlessBrowser::screenshot(const std::string& session, const std::filesystem::path& png) {
   const json metrics = call("Page.getLayoutMetrics", json::object(), session);
   const json& size = metrics["cssContentSize"];
-  const json shot = call("Page.captureScreenshot",
-                         {{"format", "png"},
-                          {"captureBeyondViewport", true},
-                          {"clip",
-                           {{"x", 0},
-                            {"y", 0},
-                            {"width", size["width"]},
-                            {"height", size["height"]},
-                            {"scale", 1}}}},
-                         session, std::chrono::seconds(60));
+  const json shot = call(
+      "Page.captureScreenshot",
+      {{"format", "png"},
+       {"captureBeyondViewport", true},
+       {"clip",
+        {{"x", 0}, {"y", 0}, {"width", size["width"]}, {"height", size["height"]}, {"scale", 1}}}},
+      session, std::chrono::seconds(60));
   const std::vector<unsigned char> bytes = base64_decode(shot["data"].get<std::string>());
   std::ofstream out(png, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   if (!out) throw std::runtime_error("cannot write " + png.string());
 }
 
