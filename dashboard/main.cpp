@@ -27,6 +27,9 @@ using namespace std::chrono_literals;
 
 std::atomic<bool> g_stop{false};
 
+// HTTP threads: each open event stream holds one (RouteOptions::max_streams).
+constexpr int kThreads = 32;
+
 void on_signal(int) {
   g_stop = true;
 }
@@ -72,25 +75,37 @@ int serve(const Args& a) {
     return 2;
   }
   const dashboard::MetricsScrape metrics(a.metrics);
+  std::string host;
+  try {
+    if (metrics.configured()) http::parse_host_port(a.metrics, "metrics");
+    host = http::parse_host_port(a.listen, "dashboard").host;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
 
-  http::Listener listener(32);
+  http::Listener listener(kThreads);
+  std::atomic<int> open_streams{0}, port{0};
   dashboard::RouteOptions options;
   options.stopping = &g_stop;
+  options.open_streams = &open_streams;
+  options.max_streams = kThreads - 8;  // the rest keep answering pages and reads
+  options.check_host = !a.insecure;
+  options.listen_host = host.find(':') != std::string::npos ? "[" + host + "]" : host;
+  options.port = &port;
   dashboard::add_routes(listener.server(), *reader, metrics, options);
-  int port = 0;
   try {
     port = listener.start(a.listen, "dashboard");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;
   }
-  const std::string host = a.listen.substr(0, a.listen.rfind(':'));
   spdlog::info("granular-dashboard {} on http://{}:{}/ reading granular-server at {}{}",
-               GRANULAR_VERSION, host, port, address,
+               GRANULAR_VERSION, options.listen_host, port.load(), address,
                metrics.configured() ? ", metrics from http://" + a.metrics + "/metrics" : "");
   if (!a.port_file.empty()) {
     const fs::path tmp = a.port_file + ".tmp";
-    std::ofstream(tmp) << port << "\n";
+    std::ofstream(tmp) << port.load() << "\n";
     fs::rename(tmp, a.port_file);
   }
   while (!g_stop)

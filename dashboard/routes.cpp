@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -26,15 +27,20 @@ class BadParameter : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Every answer says what it is and may not be framed or sniffed; the page runs only its own
-// scripts (no inline script, nothing from elsewhere).
+// Every answer (httplib's own error answers too) may not be framed or sniffed, nor kept in a
+// cache; the page runs only its own scripts and styles (no inline script or style, nothing
+// from elsewhere). Set once, after routing, so a header is never sent twice.
 void secure(httplib::Response& res) {
-  res.set_header("X-Content-Type-Options", "nosniff");
-  res.set_header("X-Frame-Options", "DENY");
-  res.set_header("Content-Security-Policy",
-                 "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
-                 "img-src 'self' data: blob:; connect-src 'self'; frame-ancestors 'none'");
-  res.set_header("Cache-Control", "no-store");
+  const auto set = [&res](const char* name, const char* value) {
+    res.headers.erase(name);
+    res.set_header(name, value);
+  };
+  set("X-Content-Type-Options", "nosniff");
+  set("X-Frame-Options", "DENY");
+  set("Content-Security-Policy",
+      "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
+      "connect-src 'self'; frame-ancestors 'none'");
+  if (!res.has_header("Cache-Control")) res.set_header("Cache-Control", "no-store");
 }
 
 void send_json(httplib::Response& res, const json& body, int status = 200) {
@@ -50,7 +56,6 @@ void send_error(httplib::Response& res, int status, const std::string& code,
 
 // Runs `body`, turning its exceptions into error answers.
 void answer(httplib::Response& res, const std::function<void()>& body) {
-  secure(res);
   try {
     body();
   } catch (const ReadError& e) {
@@ -59,8 +64,9 @@ void answer(httplib::Response& res, const std::function<void()>& body) {
   } catch (const BadParameter& e) {
     send_error(res, 400, "INVALID_ARGUMENT", e.what());
   } catch (const std::exception& e) {
+    // The dashboard's own fault (a reply it could not turn into JSON, say).
     spdlog::error("dashboard: {}", e.what());
-    send_error(res, 502, "INTERNAL", e.what());
+    send_error(res, 500, "INTERNAL", e.what());
   }
 }
 
@@ -107,7 +113,6 @@ FrameChoice frame_parameter(const httplib::Request& req) {
 
 void serve_page(httplib::Response& res) {
   const Asset* page = find_asset("index.html");
-  secure(res);
   res.set_content(std::string(page->body), std::string(page->content_type));
 }
 
@@ -116,7 +121,6 @@ void serve_page(httplib::Response& res) {
 // {error, code} when it failed).
 void serve_events(httplib::Response& res, StudyReader& reader, const std::string& id,
                   const RouteOptions& options) {
-  secure(res);
   res.set_header("Cache-Control", "no-cache");
   auto relay = std::make_shared<WatchRelay>(reader, id);
   res.set_chunked_content_provider(
@@ -142,15 +146,30 @@ void serve_events(httplib::Response& res, StudyReader& reader, const std::string
             text = ": waiting\n\n";
             break;
           case WatchRelay::Next::Kind::End:
-            text =
-                "event: end\ndata: " + (next.json.empty() ? std::string("{}") : next.json) + "\n\n";
+            text = "event: end\ndata: " + (next.json.empty() ? std::string("{}") : next.json) +
+                   "\n\n";
             break;
         }
         if (!sink.write(text.data(), text.size())) return false;  // the browser left
         if (next.kind == WatchRelay::Next::Kind::End) sink.done();
         return true;
       },
-      [relay](bool) mutable { relay.reset(); });
+      [relay, open = options.open_streams](bool) mutable {
+        relay.reset();
+        if (open != nullptr) --*open;
+      });
+}
+
+// A Host header the dashboard answers: its own address, or a loopback name with its port. A
+// page of another site whose name was rebound to 127.0.0.1 (DNS rebinding) sends its own name
+// and is refused, so it cannot read the studies through the browser.
+bool known_host(const std::string& host, const RouteOptions& options) {
+  const int port = options.port != nullptr ? options.port->load() : 0;
+  const std::string p = ":" + std::to_string(port);
+  for (const std::string& name : {std::string("127.0.0.1"), std::string("localhost"),
+                                  std::string("[::1]"), options.listen_host})
+    if (!name.empty() && host == name + p) return true;
+  return false;
 }
 
 }  // namespace
@@ -206,14 +225,26 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
            [&reader](const httplib::Request& req, httplib::Response& res) {
              answer(res, [&] { send_json(res, reader.results(req.matches[1].str())); });
            });
-  http.Get(R"(/api/studies/([^/]+)/events)",
-           [&reader, options](const httplib::Request& req, httplib::Response& res) {
-             answer(res, [&] {
-               // GetStudy first, so an unknown id is a 404 rather than an event stream that ends.
-               reader.study(req.matches[1].str());
-               serve_events(res, reader, req.matches[1].str(), options);
-             });
-           });
+  http.Get(R"(/api/studies/([^/]+)/events)", [&reader, options](const httplib::Request& req,
+                                                                httplib::Response& res) {
+    answer(res, [&] {
+      // GetStudy first, so an unknown id is a 404 rather than an event stream that ends.
+      reader.study_record(req.matches[1].str());
+      // Each open stream holds one of the HTTP server's threads for as long as the study runs:
+      // beyond the limit the page is told to read the study instead (it polls).
+      if (options.open_streams != nullptr) {
+        if (++*options.open_streams > options.max_streams) {
+          --*options.open_streams;
+          send_error(res, 503, "RESOURCE_EXHAUSTED",
+                     std::to_string(options.max_streams) +
+                         " event streams are open, the most this dashboard serves: read "
+                         "/api/studies/ID instead");
+          return;
+        }
+      }
+      serve_events(res, reader, req.matches[1].str(), options);
+    });
+  });
   http.Get(R"(/api/runs/([^/]+))", [&reader](const httplib::Request& req, httplib::Response& res) {
     answer(res, [&] { send_json(res, reader.run(req.matches[1].str())); });
   });
@@ -237,7 +268,9 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
                StudyReader::Picture picture =
                    reader.picture(req.matches[1].str(), frame_parameter(req), colouring, !forces);
                res.set_header("X-Frame-Index", std::to_string(picture.frame_index));
-               res.set_header("X-Strain", std::to_string(picture.strain));
+               char strain[32];
+      std::snprintf(strain, sizeof strain, "%.17g", picture.strain);
+      res.set_header("X-Strain", strain);
                res.set_content(std::move(picture.svg), "image/svg+xml");
              });
            });
@@ -254,12 +287,27 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
       send_json(res, out);
     });
   });
-  http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (res.status == 404 && res.body.empty()) {
-      secure(res);
-      send_error(res, 404, "NOT_FOUND", "no page " + req.path);
-    }
+  http.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) {
+    res.status = 204;  // none: browsers ask for it on every page
   });
+  http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    if (res.status == 404)
+      send_error(res, 404, "NOT_FOUND", "no page " + req.path);
+    else
+      send_error(res, res.status, "HTTP_" + std::to_string(res.status),
+                 "the request could not be served (HTTP " + std::to_string(res.status) + ")");
+  });
+  http.set_pre_routing_handler([options](const httplib::Request& req, httplib::Response& res) {
+    if (!options.check_host || known_host(req.get_header_value("Host"), options))
+      return httplib::Server::HandlerResponse::Unhandled;
+    send_error(res, 403, "PERMISSION_DENIED",
+               "host \"" + req.get_header_value("Host") +
+                   "\" is not this dashboard's address (give --insecure to answer any)");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+  http.set_post_routing_handler([](const httplib::Request&, httplib::Response& res) { secure(res); });
+  http.set_keep_alive_timeout(2);
 }
 
 }  // namespace granular::dashboard

@@ -19,7 +19,9 @@
 //
 // An error is JSON {error, code} with an HTTP status for the gRPC one: 400 INVALID_ARGUMENT,
 // 404 NOT_FOUND, 409 FAILED_PRECONDITION, 503 UNAVAILABLE or DEADLINE_EXCEEDED (the server is
-// not reachable), 502 otherwise (the server refused the dashboard, or failed).
+// not reachable), 502 otherwise (the server refused the dashboard, or failed); 500 for a fault
+// of the dashboard itself, 503 RESOURCE_EXHAUSTED when too many event streams are open, 403
+// for a request whose Host header names another site.
 #pragma once
 
 #include <httplib.h>
@@ -28,6 +30,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <string>
 
 #include "dashboard/metrics_scrape.hpp"
 #include "dashboard/study_reader.hpp"
@@ -41,6 +44,15 @@ struct RouteOptions {
   // Set when the program stops: open event streams end within a second, so the HTTP server's
   // threads can be joined.
   const std::atomic<bool>* stopping = nullptr;
+  // Event streams open now, and the most served at once (each holds a thread of the HTTP
+  // server while its study runs; beyond the limit the answer is 503 and the page polls).
+  std::atomic<int>* open_streams = nullptr;
+  int max_streams = 24;
+  // Requests must name the dashboard in their Host header: a loopback name or `listen_host`,
+  // with the port listened on (known once listening). Off with --insecure.
+  bool check_host = false;
+  std::string listen_host;
+  const std::atomic<int>* port = nullptr;
 };
 
 // The HTTP status that stands for a failed read's gRPC code.

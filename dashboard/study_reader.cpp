@@ -70,11 +70,16 @@ nlohmann::json StudyReader::studies(const std::string& filter, int page_size,
   return to_json(reply);
 }
 
-nlohmann::json StudyReader::study(const std::string& id) {
+v1::StudyRecord StudyReader::study_record(const std::string& id) {
   v1::GetStudyRequest request;
   request.set_id(id);
   v1::StudyRecord record;
   check(stub_->GetStudy(context().get(), request, &record), "GetStudy");
+  return record;
+}
+
+nlohmann::json StudyReader::study(const std::string& id) {
+  const v1::StudyRecord record = study_record(id);
   nlohmann::json runs = nlohmann::json::array();
   v1::ListRunsRequest list;
   list.set_study_id(id);

@@ -49,6 +49,8 @@ class StudyReader {
   nlohmann::json studies(const std::string& filter, int page_size, const std::string& page_token);
   // GetStudy and every page of ListRuns: {study, runs}.
   nlohmann::json study(const std::string& id);
+  // GetStudy alone.
+  v1::StudyRecord study_record(const std::string& id);
   // GetResults: {results, pending}.
   nlohmann::json results(const std::string& study_id);
   // GetRun: the run record.

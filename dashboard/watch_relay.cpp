@@ -22,24 +22,40 @@ WatchRelay::~WatchRelay() {
 }
 
 void WatchRelay::read_stream(StudyReader& reader, std::string study_id) {
-  v1::WatchStudyRequest request;
-  request.set_id(study_id);
-  auto stream = reader.stub().WatchStudy(&context_, request);
-  v1::StudyEvent event;
-  while (stream->Read(&event)) {
-    std::string text = to_json(event).dump();
-    std::lock_guard lock(mutex_);
-    events_.push_back(std::move(text));
-    if (events_.size() > kMaxQueued) events_.pop_front();
-    changed_.notify_all();
+  std::string error;
+  bool final_seen = false;
+  try {
+    v1::WatchStudyRequest request;
+    request.set_id(study_id);
+    auto stream = reader.stub().WatchStudy(&context_, request);
+    v1::StudyEvent event;
+    while (stream->Read(&event)) {
+      final_seen = event.final();
+      std::string text =
+          to_json(event).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+      std::lock_guard lock(mutex_);
+      events_.push_back(std::move(text));
+      if (events_.size() > kMaxQueued) events_.pop_front();
+      changed_.notify_all();
+    }
+    const grpc::Status status = stream->Finish();
+    // A stream that ends before the study's last event did not end well, whatever its status
+    // says (CANCELLED: the relay itself is closing, and nobody reads the end).
+    if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED)
+      error = nlohmann::json{{"error", "WatchStudy: " + status.error_message()},
+                             {"code", access::status_code_name(status.error_code())}}
+                  .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    else if (!final_seen)
+      error = nlohmann::json{{"error", "WatchStudy ended before the study did"},
+                             {"code", access::status_code_name(status.error_code())}}
+                  .dump();
+  } catch (const std::exception& e) {
+    error = nlohmann::json{{"error", std::string("WatchStudy: ") + e.what()}, {"code", "INTERNAL"}}
+                .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   }
-  const grpc::Status status = stream->Finish();
   std::lock_guard lock(mutex_);
   ended_ = true;
-  if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED)
-    end_json_ = nlohmann::json{{"error", "WatchStudy: " + status.error_message()},
-                               {"code", access::status_code_name(status.error_code())}}
-                    .dump();
+  end_json_ = std::move(error);
   changed_.notify_all();
 }
 

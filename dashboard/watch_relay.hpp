@@ -28,7 +28,9 @@ class WatchRelay {
 
   struct Next {
     enum class Kind { Event, Idle, End } kind = Kind::Idle;
-    std::string json;  // Event: the StudyEvent; End: {"error": ...} or "" when it ended well
+    // Event: the StudyEvent. End: "" after the study's last event, else {"error", "code"} (the
+    // call failed, or ended before the study did).
+    std::string json;
   };
   // The next event, Idle when none came within `wait`, End once the stream is over.
   Next next(std::chrono::milliseconds wait);

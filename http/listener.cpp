@@ -61,6 +61,10 @@ int Listener::start(const std::string& listen, std::string_view what) {
   });
   while (!http_->is_running() && !*ended)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (!http_->is_running()) {
+    thread_.join();
+    throw std::runtime_error("cannot serve " + std::string(what) + " on " + listen);
+  }
   return port;
 }
 

@@ -3,7 +3,7 @@
 // data- attributes: data-state="ready" on <main> once drawn, data-live on a view that updates
 // itself.
 
-import { api, bar, caseName, duration, el, ended, errorBox, fmt, meanStd, stateCell, stateName, time } from './util.js';
+import { api, bar, caseName, duration, el, ended, errorBox, fmt, maxOf, meanStd, stateCell, stateName, time } from './util.js';
 import { figure } from './plot.js';
 
 const POLL_MS = 2000;
@@ -192,28 +192,67 @@ export async function studyPage(root, id) {
     resultBox);
   if (ended(st)) { root.dataset.live = 'no'; return; }
 
-  // Live: the study's WatchStudy stream, relayed as server-sent events.
+  // Live: the study's WatchStudy stream, relayed as server-sent events. When the stream fails
+  // (the server restarted, the dashboard serves too many streams) the page reads the study
+  // every few seconds and tries the stream again.
   root.dataset.live = 'yes';
   root.dataset.events = '0';
   let succeeded = st.counts.succeeded || 0;
-  const events = new EventSource(`/api/studies/${encodeURIComponent(id)}/events`);
-  events.addEventListener('progress', async (e) => {
-    const ev = JSON.parse(e.data);
-    root.dataset.events = String(Number(root.dataset.events) + 1);
-    drawHead(ev.study);
-    progress.replaceChildren(...progressRows(ev.runs));
-    if ((ev.study.counts.succeeded || 0) !== succeeded || ev.final) {
-      succeeded = ev.study.counts.succeeded || 0;
-      try { drawResults(await api(`/api/studies/${encodeURIComponent(id)}/results`)); } catch (err) { /* next event */ }
+  let drawn = 0;  // the latest results read wins, whatever order the answers come in
+  const note = el('p', { class: 'muted', id: 'live-note' });
+  head.after(note);
+  const refreshResults = async () => {
+    const ticket = ++drawn;
+    try {
+      const res = await api(`/api/studies/${encodeURIComponent(id)}/results`);
+      if (ticket === drawn) drawResults(res);
+    } catch (err) { /* the next change tries again */ }
+  };
+  const show = async (study, runs, final) => {
+    drawHead(study);
+    progress.replaceChildren(...progressRows(runs));
+    if ((study.counts.succeeded || 0) !== succeeded || final) {
+      succeeded = study.counts.succeeded || 0;
+      await refreshResults();
     }
-    if (ev.final) { events.close(); root.dataset.live = 'no'; }
-  });
-  events.addEventListener('end', (e) => {
-    events.close();
-    const body = JSON.parse(e.data || '{}');
-    if (body.error) resultBox.prepend(errorBox({ message: body.error, code: body.code }));
-    root.dataset.live = 'no';
-  });
+    if (final) root.dataset.live = 'no';
+  };
+  const subscribe = () => {
+    const events = new EventSource(`/api/studies/${encodeURIComponent(id)}/events`);
+    events.addEventListener('progress', (e) => {
+      const ev = JSON.parse(e.data);
+      root.dataset.events = String(Number(root.dataset.events) + 1);
+      note.textContent = '';
+      show(ev.study, ev.runs, ev.final);
+      if (ev.final) events.close();
+    });
+    const lost = (why) => {
+      events.close();
+      if (root.dataset.live === 'no') return;
+      note.textContent = `Live updates interrupted (${why}); reading the study again every 3 s.`;
+      setTimeout(poll, 3000);
+    };
+    events.addEventListener('end', (e) => {
+      const body = JSON.parse(e.data || '{}');
+      if (body.error) lost(body.error);
+      else events.close();
+    });
+    events.addEventListener('error', () => { if (events.readyState === EventSource.CLOSED) lost('the stream closed'); });
+  };
+  const poll = async () => {
+    try {
+      const rec = await api(`/api/studies/${encodeURIComponent(id)}`);
+      const done = ended(rec.study);
+      await show(rec.study, rec.runs.map((r) => ({ run_id: r.id, name: r.name, state: r.state, strain: r.progress_strain,
+        target_strain: r.target_strain, worker: r.lease_owner, last_error: r.last_error, phase: stateName(r.state).toLowerCase() })), done);
+      if (done) { note.textContent = ''; return; }
+      subscribe();
+    } catch (err) {
+      note.textContent = `Cannot read the study (${err.message}); trying again in 3 s.`;
+      setTimeout(poll, 3000);
+    }
+  };
+  subscribe();
 }
 
 // ---- one run -------------------------------------------------------------------------------
@@ -244,15 +283,21 @@ function frameFigures(runId, frame) {
   const fits = fabric[fabric.fit] || fabric.least_squares || {};
   if (!d) return el('p', { class: 'muted' }, 'No distributions in this frame.');
   const fnMean = fits.radial_force ? fits.radial_force.mean : NaN;
+  // A fit the analysis could not determine comes as nulls: it is left out, not drawn as zero.
+  const determined = (key) => {
+    const f = fits[key];
+    const mean = key === 'orthoradial_force' ? fnMean : key === 'branch' ? 1 : f && f.mean;
+    return f && [f.a, f.theta, mean].every((v) => typeof v === 'number' && Number.isFinite(v));
+  };
   const polarOf = (key, title, dataKey) => {
     const measured = d.theta.map((t, k) => ({ theta: t, r: d[dataKey][k], x: t, y: d[dataKey][k] }));
     const series = [{ name: 'measured', points: measured, style: 'points' }];
-    if (fits[key]) series.push({ name: `fit (${fabric.fit || 'least squares'})`, points: fitCurve(key, fits[key], fnMean), style: 'line' });
+    if (determined(key)) series.push({ name: `fit (${fabric.fit || 'least squares'})`, points: fitCurve(key, fits[key], fnMean), style: 'line' });
     return figure({ name: `${runId}-frame${frame.frame_index}-${dataKey}`, title, kind: 'polar', series });
   };
   const ft = d.theta.map((t, k) => ({ x: t * 180 / Math.PI, y: d.orthoradial_force[k] }));
   const ftSeries = [{ name: 'measured', points: ft, style: 'points' }];
-  if (fits.orthoradial_force)
+  if (determined('orthoradial_force'))
     ftSeries.push({ name: 'fit', points: fitCurve('orthoradial_force', fits.orthoradial_force, fnMean).map((p) => ({ x: p.theta * 180 / Math.PI, y: p.r })), style: 'line' });
   return el('div', { class: 'figures' },
     polarOf('branch', 'P_B(θ)', 'probability'),
@@ -301,7 +346,7 @@ export async function runPage(root, id, params) {
   };
   const drawSeries = async () => {
     const { rows } = await api(`/api/runs/${encodeURIComponent(id)}/series`);
-    const band = steady ? [steady.from_strain, Math.max(...rows.map((r) => r.strain))] : null;
+    const band = steady ? [steady.from_strain, maxOf(rows.map((r) => r.strain))] : null;
     seriesBox.replaceChildren(
       rows.length ? el('div', { class: 'figures' }, SERIES.map(([key, label]) => figure({
         name: `${run.name}-${key}`, title: `${label} against strain`, kind: 'cartesian', style: 'line',
@@ -380,10 +425,13 @@ export async function runPage(root, id, params) {
 export async function comparePage(root, params) {
   const ids = (params.get('studies') || '').split(',').map((s) => s.trim()).filter(Boolean);
   const list = await api('/api/studies?page_size=200');
+  const listed = new Set(list.studies.map((st) => st.id));
   const picker = el('form', { class: 'toolbar', method: 'get', action: '/compare', id: 'picker' },
     el('span', {}, 'Studies:'),
     list.studies.map((st) => el('label', {}, el('input', { type: 'checkbox', value: st.id, checked: ids.includes(st.id) }),
       ` ${(st.study && st.study.name) || st.id} (${caseName(st.study && st.study.case)})`)),
+    // Studies asked for in the address but beyond the first page of the list stay chosen.
+    ids.filter((sid) => !listed.has(sid)).map((sid) => el('label', {}, el('input', { type: 'checkbox', value: sid, checked: true }), ` ${sid}`)),
     el('input', { type: 'hidden', name: 'studies', value: ids.join(',') }),
     el('button', { type: 'submit' }, 'Compare'));
   picker.addEventListener('submit', () => {

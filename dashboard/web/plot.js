@@ -6,7 +6,7 @@
 // In the SVG each series is a <g class="series" data-name=… data-count=N>, N the points it
 // holds; a point of a 'points' series is a <circle class="pt">.
 
-import { el } from './util.js';
+import { el, maxOf, minOf } from './util.js';
 
 const SVG = 'http://www.w3.org/2000/svg';
 const COLORS = ['#1f5fbf', '#c2410c', '#15803d', '#7e22ce', '#be123c', '#0e7490', '#4d7c0f',
@@ -42,7 +42,7 @@ function label(v, step) {
 function extent(values, pad) {
   const f = values.filter(finite);
   if (!f.length) return [0, 1];
-  let lo = Math.min(...f), hi = Math.max(...f);
+  let lo = minOf(f), hi = maxOf(f);
   if (pad && hi > lo) { const d = (hi - lo) * pad; lo -= d; hi += d; }
   return [lo, hi];
 }
@@ -137,7 +137,7 @@ function cartesian(spec, W, H) {
 
 function polar(spec, W, H) {
   const cx = W / 2, cy = H / 2 + 8, R = Math.min(W, H) / 2 - 26;
-  const rmax = Math.max(1e-12, ...spec.series.flatMap((s) => s.points.map((p) => Math.abs(p.r)).filter(finite)));
+  const rmax = Math.max(1e-12, maxOf(spec.series.flatMap((s) => s.points.map((p) => Math.abs(p.r)).filter(finite))));
   const t = ticks(0, rmax, 3);
   const scale = R / t.hi;
   const root = svg('g');

@@ -59,9 +59,10 @@ export function stateCell(state) {
 
 export function bar(fraction, label) {
   const f = Math.max(0, Math.min(1, Number(fraction) || 0));
+  const fill = el('span');
+  fill.style.width = `${(f * 100).toFixed(1)}%`;  // through the CSSOM: no inline style needed
   return el('span', { class: 'bar', title: label || `${Math.round(f * 100)} %`,
-                      'data-fraction': f.toFixed(4) },
-            el('span', { style: `width:${(f * 100).toFixed(1)}%` }));
+                      'data-fraction': f.toFixed(4) }, fill);
 }
 
 export function time(ms) {
@@ -86,6 +87,11 @@ export function ended(study) {
   const c = study.counts || {};
   return (c.queued || 0) + (c.running || 0) === 0;
 }
+
+// The largest and smallest of many numbers (the spread operator overflows the call stack
+// beyond about 100 000 arguments).
+export function maxOf(values) { return values.reduce((a, b) => (b > a ? b : a), -Infinity); }
+export function minOf(values) { return values.reduce((a, b) => (b < a ? b : a), Infinity); }
 
 export function errorBox(error) {
   return el('p', { class: 'error', 'data-error': error.code || 'ERROR' }, String(error.message));

@@ -4,7 +4,9 @@
 // WatchStudy.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -33,6 +35,9 @@ class DashboardApi : public ::testing::Test {
  protected:
   DashboardApi() : reader_(server_.address(), {}, 10s), metrics_(""), listener_(8) {
     options_.keep_alive = 300ms;
+    options_.stopping = &stopping_;
+    options_.open_streams = &open_streams_;
+    options_.max_streams = 1;
     add_routes(listener_.server(), reader_, metrics_, options_);
     port_ = listener_.start("127.0.0.1:0", "dashboard");
   }
@@ -54,6 +59,8 @@ class DashboardApi : public ::testing::Test {
   testing::InProcessServer server_;
   StudyReader reader_;
   MetricsScrape metrics_;
+  std::atomic<bool> stopping_{false};
+  std::atomic<int> open_streams_{0};
   RouteOptions options_;
   http::Listener listener_;
   int port_ = 0;
@@ -155,10 +162,28 @@ TEST_F(DashboardApi, ThePagesAndTheirFilesComeFromTheProgram) {
     EXPECT_EQ(res->body, asset->body) << name;
     EXPECT_EQ(res->get_header_value("Content-Type"), asset->content_type);
   }
-  EXPECT_EQ(find_asset("../CMakeLists.txt"), nullptr);
+  // Only the embedded files, and the page itself only under its page paths.
+  for (const char* path : {"/static/index.html", "/static/..%2Fmain.cpp", "/static/.hidden",
+                           "/static/../routes.cpp", "/static/"}) {
+    const auto res = get(path);
+    ASSERT_TRUE(res) << path;
+    EXPECT_EQ(res->status, 404) << path;
+  }
+  // Every answer carries the security headers once, files, API answers and errors alike.
+  for (const char* path : {"/static/app.js", "/api/studies", "/api/studies/st-0123456789abcdef",
+                           "/nothing"}) {
+    const auto res = get(path);
+    ASSERT_TRUE(res) << path;
+    EXPECT_EQ(res->get_header_value_count("Content-Security-Policy"), 1u) << path;
+    EXPECT_EQ(res->get_header_value("Content-Security-Policy").find("unsafe"), std::string::npos)
+        << path;
+    EXPECT_EQ(res->get_header_value_count("X-Frame-Options"), 1u) << path;
+    EXPECT_EQ(res->get_header_value_count("Cache-Control"), 1u) << path;
+  }
 }
 
 TEST_F(DashboardApi, TheEventStreamRelaysWatchStudy) {
+  // (One stream at a time in this fixture: RouteOptions::max_streams is 1.)
   const std::string id = server_.submit(kStudy, "dash-ev").study().id();
   httplib::Client http("127.0.0.1", port_);
   http.set_read_timeout(10, 0);
@@ -181,6 +206,109 @@ TEST_F(DashboardApi, TheEventStreamRelaysWatchStudy) {
   // An unknown study is a 404, not a stream.
   EXPECT_EQ(get_json("/api/studies/st-0123456789abcdef/events", 404)["code"], "NOT_FOUND");
 }
+
+// Reads an event stream until `until` holds of what came, or the server ends it.
+std::string read_events(int port, const std::string& path,
+                        const std::function<bool(const std::string&)>& until,
+                        std::string* cache_control = nullptr) {
+  httplib::Client http("127.0.0.1", port);
+  http.set_read_timeout(20, 0);
+  std::string received;
+  const auto res = http.Get(path, [&](const char* data, std::size_t size) {
+    received.append(data, size);
+    return !until(received);
+  });
+  if (res && cache_control) *cache_control = res->get_header_value("Cache-Control");
+  return received;
+}
+
+TEST_F(DashboardApi, TheStreamEndsWithTheStudyAndWhenTheProgramStops) {
+  const v1::SubmitStudyResponse submitted = server_.submit(kStudy, "dash-end");
+  const std::string id = submitted.study().id();
+  std::thread cancel([&] {
+    std::this_thread::sleep_for(500ms);
+    v1::CancelStudyRequest request;
+    request.set_id(id);
+    v1::StudyRecord record;
+    grpc::ClientContext context;
+    EXPECT_TRUE(server_.study_stub().CancelStudy(&context, request, &record).ok());
+  });
+  // The study's last event, then a clean end.
+  std::string cache_control;
+  const std::string text = read_events(
+      port_, "/api/studies/" + id + "/events", [](const std::string&) { return false; },
+      &cache_control);
+  cancel.join();
+  EXPECT_NE(text.find("\"final\":true"), std::string::npos) << text;
+  EXPECT_NE(text.find("event: end\ndata: {}\n\n"), std::string::npos) << text;
+  EXPECT_EQ(cache_control, "no-cache");
+  // The stream is let go once its answer is written, just after the client has read its end.
+  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i) std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(open_streams_.load(), 0);
+
+  // A running study's stream ends within about a second of the program stopping.
+  const std::string running = server_.submit(kStudy, "dash-stop").study().id();
+  std::thread stop([&] {
+    std::this_thread::sleep_for(500ms);
+    stopping_ = true;
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const std::string cut = read_events(port_, "/api/studies/" + running + "/events",
+                                      [](const std::string&) { return false; });
+  stop.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);
+  EXPECT_NE(cut.find("event: progress"), std::string::npos);
+  EXPECT_EQ(cut.find("event: end"), std::string::npos);
+  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i) std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(open_streams_.load(), 0);
+}
+
+TEST_F(DashboardApi, StreamsBeyondTheLimitAreRefusedAndALeavingBrowserFreesItsStream) {
+  const std::string id = server_.submit(kStudy, "dash-limit").study().id();
+  const std::string path = "/api/studies/" + id + "/events";
+  std::atomic<bool> leave{false};
+  std::thread first([&] {
+    read_events(port_, path, [&](const std::string&) { return leave.load(); });
+  });
+  for (int i = 0; i < 250 && open_streams_.load() < 1; ++i) std::this_thread::sleep_for(20ms);
+  ASSERT_EQ(open_streams_.load(), 1);
+  // The limit is 1 here: a second stream is refused, saying why.
+  const json refused = get_json(path, 503);
+  EXPECT_EQ(refused["code"], "RESOURCE_EXHAUSTED");
+  EXPECT_EQ(open_streams_.load(), 1);
+  // The first browser leaves: its stream is freed at the next write (a keep-alive at most).
+  leave = true;
+  first.join();
+  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i) std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(open_streams_.load(), 0);
+}
+
+TEST_F(DashboardApi, ARequestNamingAnotherHostIsRefused) {
+  http::Listener other(2);
+  std::atomic<int> port{0};
+  RouteOptions checked;
+  checked.check_host = true;
+  checked.port = &port;
+  add_routes(other.server(), reader_, metrics_, checked);
+  port = other.start("127.0.0.1:0", "dashboard");
+  httplib::Client http("127.0.0.1", port);
+  std::string p = ":";
+  p += std::to_string(port.load());
+  // A page of another site whose name resolves to 127.0.0.1 sends its own name.
+  const auto rebound = http.Get("/api/studies", {{"Host", "evil.example" + p}});
+  ASSERT_TRUE(rebound);
+  EXPECT_EQ(rebound->status, 403);
+  EXPECT_NE(rebound->body.find("evil.example"), std::string::npos);
+  for (const std::string host : {"127.0.0.1", "localhost"}) {
+    const auto ok = http.Get("/api/studies", {{"Host", host + p}});
+    ASSERT_TRUE(ok);
+    EXPECT_EQ(ok->status, 200) << host;
+  }
+  const auto wrong_port = http.Get("/api/studies", {{"Host", "127.0.0.1:1"}});
+  ASSERT_TRUE(wrong_port);
+  EXPECT_EQ(wrong_port->status, 403);
+}
+
 
 TEST_F(DashboardApi, TheStatusSaysWhenNoMetricsAreConfiguredAndWhenTheyCannotBeRead) {
   const json none = get_json("/api/status");

@@ -90,6 +90,7 @@ class DashboardBrowserTest : public ServiceTest {
   }
   void TearDown() override {
     if (browser_) {
+      browser_->flush_events();
       for (const std::string& e : browser_->page_errors())
         ADD_FAILURE() << "page error: " << e;
     }
@@ -125,9 +126,11 @@ TEST_F(DashboardBrowserTest, EveryPageShowsTheStudiesLiveAndMatchesTheService) {
       "[...document.querySelectorAll('#progress .bar')].some((b) => Number(b.dataset.fraction) "
       "> 0)",
       180s));
+  // The first event came at once (the study queued); a strain above zero came with a later one.
   EXPECT_GE(
       std::stoi(eval(study, "document.getElementById('page').dataset.events").get<std::string>()),
-      1);
+      2);
+  EXPECT_EQ(eval(study, "document.getElementById('page').dataset.live"), "yes");
   shot(study, "study-running");
   const v1::StudyRecord done = wait_study_ended(id, 240s);
   ASSERT_EQ(done.state(), v1::RUN_STATE_SUCCEEDED);

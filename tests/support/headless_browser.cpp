@@ -45,12 +45,32 @@ std::vector<unsigned char> base64_decode(const std::string& text) {
 
 HeadlessBrowser::HeadlessBrowser(const std::string& chromium, const std::filesystem::path& profile,
                                  const std::filesystem::path& log) {
+  // Everything the child needs is made before fork(): the test process runs gRPC threads, and
+  // a child of a threaded process may only call async-signal-safe functions until execv.
+  const std::string profile_arg = "--user-data-dir=" + profile.string();
+  std::vector<std::string> args = {chromium,
+                                   "--headless",
+                                   "--no-sandbox",  // tests run as root in CI
+                                   "--disable-gpu",
+                                   "--disable-dev-shm-usage",
+                                   "--disable-extensions",
+                                   "--no-first-run",
+                                   "--no-default-browser-check",
+                                   "--hide-scrollbars",
+                                   "--remote-debugging-pipe",
+                                   profile_arg,
+                                   "about:blank"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string log_path = log.string();
   int to[2], from[2];
   if (pipe(to) != 0 || pipe(from) != 0) throw std::runtime_error("pipe failed");
   const pid_t parent = getpid();
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
   if (pid_ == 0) {
+    setpgid(0, 0);  // its own group: the browser's helper processes are killed with it
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(127);
     // The browser reads commands on fd 3 and writes answers on fd 4: the pipe ends are first
@@ -58,31 +78,13 @@ HeadlessBrowser::HeadlessBrowser(const std::string& chromium, const std::filesys
     const int in = fcntl(to[0], F_DUPFD, 10), out = fcntl(from[1], F_DUPFD, 10);
     dup2(in, 3);
     dup2(out, 4);
-    const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (log_fd >= 0) {
       dup2(log_fd, 1);
       dup2(log_fd, 2);
     }
-    for (int fd = 5; fd < 1024; ++fd)
-      close(fd);
-    const std::string profile_arg = "--user-data-dir=" + profile.string();
-    std::vector<std::string> args = {chromium,
-                                     "--headless",
-                                     "--no-sandbox",  // tests run as root in CI
-                                     "--disable-gpu",
-                                     "--disable-dev-shm-usage",
-                                     "--disable-extensions",
-                                     "--no-first-run",
-                                     "--no-default-browser-check",
-                                     "--hide-scrollbars",
-                                     "--remote-debugging-pipe",
-                                     profile_arg,
-                                     "about:blank"};
-    std::vector<char*> argv;
-    for (std::string& a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(chromium.c_str(), argv.data());
+    for (int fd = 5; fd < 1024; ++fd) close(fd);
+    execv(argv[0], argv.data());
     _exit(127);
   }
   close(to[0]);
@@ -126,6 +128,10 @@ void HeadlessBrowser::note_event(const json& message) {
     if (d.contains("exception") && d["exception"].contains("description"))
       text += ": " + d["exception"]["description"].get<std::string>();
     page_errors_.push_back(text);
+  } else if (method == "Log.entryAdded" && params["entry"].value("level", "") == "error") {
+    // Failed loads and Content-Security-Policy refusals come only this way.
+    const json& entry = params["entry"];
+    page_errors_.push_back("log: " + entry.value("text", "") + " " + entry.value("url", ""));
   } else if (method == "Runtime.consoleAPICalled" && params.value("type", "") == "error") {
     std::string text = "console.error:";
     for (const json& a : params["args"]) {
@@ -180,6 +186,7 @@ std::string HeadlessBrowser::open(const std::string& url, int width, int height)
       call("Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}});
   const std::string session = attached["sessionId"];
   call("Runtime.enable", json::object(), session);
+  call("Log.enable", json::object(), session);
   call("Page.enable", json::object(), session);
   call("Emulation.setDeviceMetricsOverride",
        {{"width", width}, {"height", height}, {"deviceScaleFactor", 1}, {"mobile", false}},
@@ -214,8 +221,10 @@ bool HeadlessBrowser::wait_for(const std::string& session, const std::string& ex
   for (;;) {
     try {
       if (eval(session, "Boolean(" + expression + ")") == true) return true;
-    } catch (const std::runtime_error&) {
+    } catch (const std::runtime_error& e) {
       // A page between two documents (navigating) has no context to evaluate in: try again.
+      // A browser that went away will not come back.
+      if (std::string(e.what()).find("went away") != std::string::npos) throw;
     }
     if (Clock::now() > deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -39,8 +39,11 @@ class HeadlessBrowser {
                 std::chrono::milliseconds timeout);
   // The whole page as PNG.
   void screenshot(const std::string& session, const std::filesystem::path& png);
-  // Uncaught exceptions and console errors the tab's scripts gave so far.
+  // Uncaught exceptions, console errors and error log entries (failed loads, refusals of the
+  // Content-Security-Policy) of the tabs so far, as read with the answers to calls.
   const std::vector<std::string>& page_errors() const { return page_errors_; }
+  // Reads what the browser reported since the last call (one round trip).
+  void flush_events() { call("Browser.getVersion", nlohmann::json::object()); }
 
  private:
   nlohmann::json call(const std::string& method, const nlohmann::json& params,
