@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -146,8 +146,8 @@ void serve_events(httplib::Response& res, StudyReader& reader, const std::string
             text = ": waiting\n\n";
             break;
           case WatchRelay::Next::Kind::End:
-            text = "event: end\ndata: " + (next.json.empty() ? std::string("{}") : next.json) +
-                   "\n\n";
+            text =
+                "event: end\ndata: " + (next.json.empty() ? std::string("{}") : next.json) + "\n\n";
             break;
         }
         if (!sink.write(text.data(), text.size())) return false;  // the browser left
@@ -225,26 +225,26 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
            [&reader](const httplib::Request& req, httplib::Response& res) {
              answer(res, [&] { send_json(res, reader.results(req.matches[1].str())); });
            });
-  http.Get(R"(/api/studies/([^/]+)/events)", [&reader, options](const httplib::Request& req,
-                                                                httplib::Response& res) {
-    answer(res, [&] {
-      // GetStudy first, so an unknown id is a 404 rather than an event stream that ends.
-      reader.study_record(req.matches[1].str());
-      // Each open stream holds one of the HTTP server's threads for as long as the study runs:
-      // beyond the limit the page is told to read the study instead (it polls).
-      if (options.open_streams != nullptr) {
-        if (++*options.open_streams > options.max_streams) {
-          --*options.open_streams;
-          send_error(res, 503, "RESOURCE_EXHAUSTED",
-                     std::to_string(options.max_streams) +
-                         " event streams are open, the most this dashboard serves: read "
-                         "/api/studies/ID instead");
-          return;
-        }
-      }
-      serve_events(res, reader, req.matches[1].str(), options);
-    });
-  });
+  http.Get(R"(/api/studies/([^/]+)/events)",
+           [&reader, options](const httplib::Request& req, httplib::Response& res) {
+             answer(res, [&] {
+               // GetStudy first, so an unknown id is a 404 rather than an event stream that ends.
+               reader.study_record(req.matches[1].str());
+               // Each open stream holds one of the HTTP server's threads for as long as the study
+               // runs: beyond the limit the page is told to read the study instead (it polls).
+               if (options.open_streams != nullptr) {
+                 if (++*options.open_streams > options.max_streams) {
+                   --*options.open_streams;
+                   send_error(res, 503, "RESOURCE_EXHAUSTED",
+                              std::to_string(options.max_streams) +
+                                  " event streams are open, the most this dashboard serves: read "
+                                  "/api/studies/ID instead");
+                   return;
+                 }
+               }
+               serve_events(res, reader, req.matches[1].str(), options);
+             });
+           });
   http.Get(R"(/api/runs/([^/]+))", [&reader](const httplib::Request& req, httplib::Response& res) {
     answer(res, [&] { send_json(res, reader.run(req.matches[1].str())); });
   });
@@ -269,8 +269,8 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
                    reader.picture(req.matches[1].str(), frame_parameter(req), colouring, !forces);
                res.set_header("X-Frame-Index", std::to_string(picture.frame_index));
                char strain[32];
-      std::snprintf(strain, sizeof strain, "%.17g", picture.strain);
-      res.set_header("X-Strain", strain);
+               std::snprintf(strain, sizeof strain, "%.17g", picture.strain);
+               res.set_header("X-Strain", strain);
                res.set_content(std::move(picture.svg), "image/svg+xml");
              });
            });
@@ -306,7 +306,8 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
                    "\" is not this dashboard's address (give --insecure to answer any)");
     return httplib::Server::HandlerResponse::Handled;
   });
-  http.set_post_routing_handler([](const httplib::Request&, httplib::Response& res) { secure(res); });
+  http.set_post_routing_handler(
+      [](const httplib::Request&, httplib::Response& res) { secure(res); });
   http.set_keep_alive_timeout(2);
 }
 

@@ -170,8 +170,8 @@ TEST_F(DashboardApi, ThePagesAndTheirFilesComeFromTheProgram) {
     EXPECT_EQ(res->status, 404) << path;
   }
   // Every answer carries the security headers once, files, API answers and errors alike.
-  for (const char* path : {"/static/app.js", "/api/studies", "/api/studies/st-0123456789abcdef",
-                           "/nothing"}) {
+  for (const char* path :
+       {"/static/app.js", "/api/studies", "/api/studies/st-0123456789abcdef", "/nothing"}) {
     const auto res = get(path);
     ASSERT_TRUE(res) << path;
     EXPECT_EQ(res->get_header_value_count("Content-Security-Policy"), 1u) << path;
@@ -243,7 +243,8 @@ TEST_F(DashboardApi, TheStreamEndsWithTheStudyAndWhenTheProgramStops) {
   EXPECT_NE(text.find("event: end\ndata: {}\n\n"), std::string::npos) << text;
   EXPECT_EQ(cache_control, "no-cache");
   // The stream is let go once its answer is written, just after the client has read its end.
-  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i) std::this_thread::sleep_for(20ms);
+  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i)
+    std::this_thread::sleep_for(20ms);
   EXPECT_EQ(open_streams_.load(), 0);
 
   // A running study's stream ends within about a second of the program stopping.
@@ -259,7 +260,8 @@ TEST_F(DashboardApi, TheStreamEndsWithTheStudyAndWhenTheProgramStops) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);
   EXPECT_NE(cut.find("event: progress"), std::string::npos);
   EXPECT_EQ(cut.find("event: end"), std::string::npos);
-  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i) std::this_thread::sleep_for(20ms);
+  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i)
+    std::this_thread::sleep_for(20ms);
   EXPECT_EQ(open_streams_.load(), 0);
 }
 
@@ -267,10 +269,10 @@ TEST_F(DashboardApi, StreamsBeyondTheLimitAreRefusedAndALeavingBrowserFreesItsSt
   const std::string id = server_.submit(kStudy, "dash-limit").study().id();
   const std::string path = "/api/studies/" + id + "/events";
   std::atomic<bool> leave{false};
-  std::thread first([&] {
-    read_events(port_, path, [&](const std::string&) { return leave.load(); });
-  });
-  for (int i = 0; i < 250 && open_streams_.load() < 1; ++i) std::this_thread::sleep_for(20ms);
+  std::thread first(
+      [&] { read_events(port_, path, [&](const std::string&) { return leave.load(); }); });
+  for (int i = 0; i < 250 && open_streams_.load() < 1; ++i)
+    std::this_thread::sleep_for(20ms);
   ASSERT_EQ(open_streams_.load(), 1);
   // The limit is 1 here: a second stream is refused, saying why.
   const json refused = get_json(path, 503);
@@ -279,7 +281,8 @@ TEST_F(DashboardApi, StreamsBeyondTheLimitAreRefusedAndALeavingBrowserFreesItsSt
   // The first browser leaves: its stream is freed at the next write (a keep-alive at most).
   leave = true;
   first.join();
-  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i) std::this_thread::sleep_for(20ms);
+  for (int i = 0; i < 250 && open_streams_.load() > 0; ++i)
+    std::this_thread::sleep_for(20ms);
   EXPECT_EQ(open_streams_.load(), 0);
 }
 
@@ -308,7 +311,6 @@ TEST_F(DashboardApi, ARequestNamingAnotherHostIsRefused) {
   ASSERT_TRUE(wrong_port);
   EXPECT_EQ(wrong_port->status, 403);
 }
-
 
 TEST_F(DashboardApi, TheStatusSaysWhenNoMetricsAreConfiguredAndWhenTheyCannotBeRead) {
   const json none = get_json("/api/status");

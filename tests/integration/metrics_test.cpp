@@ -6,8 +6,8 @@
 
 #include <thread>
 
-#include "tests/integration/support/harness.hpp"
 #include "dashboard/prometheus_text.hpp"
+#include "tests/integration/support/harness.hpp"
 
 namespace granular::integration {
 namespace {

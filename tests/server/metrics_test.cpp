@@ -4,10 +4,10 @@
 
 #include <map>
 
+#include "dashboard/prometheus_text.hpp"
 #include "server/metrics.hpp"
 #include "server/metrics_http.hpp"
 #include "tests/support/in_process_server.hpp"
-#include "dashboard/prometheus_text.hpp"
 
 namespace granular::server {
 namespace {
@@ -130,7 +130,7 @@ TEST(Metrics, TheReaderRefusesWhatIsNotTheFormat) {
   EXPECT_THROW(dashboard::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na 1\na 2\n"),
                std::runtime_error);
   EXPECT_THROW(dashboard::parse_prometheus_text("# HELP h b\n# TYPE h histogram\n"
-                                              "h_bucket{le=\"+Inf\"} 2\nh_count 3\n"),
+                                                "h_bucket{le=\"+Inf\"} 2\nh_count 3\n"),
                std::runtime_error);
   EXPECT_NO_THROW(dashboard::parse_prometheus_text("# HELP a b\n# TYPE a gauge\na{l=\"x\"} 1\n"));
 }

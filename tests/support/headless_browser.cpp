@@ -61,7 +61,8 @@ HeadlessBrowser::HeadlessBrowser(const std::string& chromium, const std::filesys
                                    profile_arg,
                                    "about:blank"};
   std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
+  for (std::string& a : args)
+    argv.push_back(a.data());
   argv.push_back(nullptr);
   const std::string log_path = log.string();
   int to[2], from[2];
@@ -83,7 +84,8 @@ HeadlessBrowser::HeadlessBrowser(const std::string& chromium, const std::filesys
       dup2(log_fd, 1);
       dup2(log_fd, 2);
     }
-    for (int fd = 5; fd < 1024; ++fd) close(fd);
+    for (int fd = 5; fd < 1024; ++fd)
+      close(fd);
     execv(argv[0], argv.data());
     _exit(127);
   }
