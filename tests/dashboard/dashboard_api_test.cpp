@@ -47,6 +47,14 @@ class DashboardApi : public ::testing::Test {
     http.set_read_timeout(10, 0);
     return http.Get(path);
   }
+  // GET `path` from a second dashboard, over `reader` and `metrics`.
+  static httplib::Result get_from(StudyReader& reader, const MetricsScrape& metrics,
+                                  const std::string& path) {
+    http::Listener other(2);
+    add_routes(other.server(), reader, metrics);
+    httplib::Client http("127.0.0.1", other.start("127.0.0.1:0", "dashboard"));
+    return http.Get(path);
+  }
   json get_json(const std::string& path, int status = 200) {
     const auto res = get(path);
     EXPECT_TRUE(res) << path;
@@ -129,11 +137,7 @@ TEST_F(DashboardApi, ErrorsCarryTheStatusOfTheirCode) {
 
 TEST_F(DashboardApi, AServerThatIsDownIsA503NamingTheCall) {
   StudyReader nowhere("127.0.0.1:1", {}, 2s);
-  http::Listener other(2);
-  add_routes(other.server(), nowhere, metrics_);
-  const int port = other.start("127.0.0.1:0", "dashboard");
-  httplib::Client http("127.0.0.1", port);
-  const auto res = http.Get("/api/studies");
+  const auto res = get_from(nowhere, metrics_, "/api/studies");
   ASSERT_TRUE(res);
   EXPECT_EQ(res->status, 503);
   EXPECT_EQ(json::parse(res->body)["code"], "UNAVAILABLE");
@@ -318,11 +322,7 @@ TEST_F(DashboardApi, TheStatusSaysWhenNoMetricsAreConfiguredAndWhenTheyCannotBeR
   EXPECT_TRUE(none["metrics"].is_null());
 
   MetricsScrape nowhere("127.0.0.1:1");
-  http::Listener other(2);
-  add_routes(other.server(), reader_, nowhere);
-  const int port = other.start("127.0.0.1:0", "dashboard");
-  httplib::Client http("127.0.0.1", port);
-  const auto res = http.Get("/api/status");
+  const auto res = get_from(reader_, nowhere, "/api/status");
   ASSERT_TRUE(res);
   const json status = json::parse(res->body);
   EXPECT_NE(status["metrics_error"].get<std::string>().find("127.0.0.1:1"), std::string::npos);
