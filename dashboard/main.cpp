@@ -4,7 +4,9 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -85,15 +87,18 @@ int serve(const Args& a) {
   }
 
   http::Listener listener(kThreads);
-  std::atomic<int> open_streams{0}, port{0};
+  std::atomic<int> open_streams{0};
   dashboard::RouteOptions options;
   options.stopping = &g_stop;
   options.open_streams = &open_streams;
   options.max_streams = kThreads - 8;  // the rest keep answering pages and reads
   options.check_host = !a.insecure;
   options.listen_host = host.find(':') != std::string::npos ? "[" + host + "]" : host;
-  options.port = &port;
+  std::transform(options.listen_host.begin(), options.listen_host.end(),
+                 options.listen_host.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   dashboard::add_routes(listener.server(), *reader, metrics, options);
+  int port = 0;
   try {
     port = listener.start(a.listen, "dashboard");
   } catch (const std::exception& e) {
@@ -101,11 +106,11 @@ int serve(const Args& a) {
     return 1;
   }
   spdlog::info("granular-dashboard {} on http://{}:{}/ reading granular-server at {}{}",
-               GRANULAR_VERSION, options.listen_host, port.load(), address,
+               GRANULAR_VERSION, options.listen_host, port, address,
                metrics.configured() ? ", metrics from http://" + a.metrics + "/metrics" : "");
   if (!a.port_file.empty()) {
     const fs::path tmp = a.port_file + ".tmp";
-    std::ofstream(tmp) << port.load() << "\n";
+    std::ofstream(tmp) << port << "\n";
     fs::rename(tmp, a.port_file);
   }
   while (!g_stop)

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -160,15 +161,20 @@ void serve_events(httplib::Response& res, StudyReader& reader, const std::string
       });
 }
 
-// A Host header the dashboard answers: its own address, or a loopback name with its port. A
-// page of another site whose name was rebound to 127.0.0.1 (DNS rebinding) sends its own name
-// and is refused, so it cannot read the studies through the browser.
-bool known_host(const std::string& host, const RouteOptions& options) {
-  const int port = options.port != nullptr ? options.port->load() : 0;
-  const std::string p = ":" + std::to_string(port);
-  for (const std::string& name : {std::string("127.0.0.1"), std::string("localhost"),
-                                  std::string("[::1]"), options.listen_host})
-    if (!name.empty() && host == name + p) return true;
+// A Host header the dashboard answers: a loopback name or its listen host, with any port or
+// none (a tunnel or port map may reach it on another port; a browser leaves out port 80). A page
+// of another site whose name was rebound to 127.0.0.1 (DNS rebinding) sends its own name, so
+// the name alone decides.
+bool known_host(const std::string& header, const RouteOptions& options) {
+  std::string name = header;
+  const std::size_t colon = name.rfind(':');
+  if (colon != std::string::npos && name.find(']', colon) == std::string::npos)
+    name.resize(colon);  // "host:port" or "[v6]:port"; a bare "[v6]" has no port
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const std::string& known : {std::string("127.0.0.1"), std::string("localhost"),
+                                   std::string("[::1]"), options.listen_host})
+    if (!known.empty() && name == known) return true;
   return false;
 }
 
@@ -242,7 +248,13 @@ void add_routes(httplib::Server& http, StudyReader& reader, const MetricsScrape&
                    return;
                  }
                }
-               serve_events(res, reader, req.matches[1].str(), options);
+               try {
+                 serve_events(res, reader, req.matches[1].str(), options);
+               } catch (...) {
+                 // No stream was set up, so its releaser will not give the slot back.
+                 if (options.open_streams != nullptr) --*options.open_streams;
+                 throw;
+               }
              });
            });
   http.Get(R"(/api/runs/([^/]+))", [&reader](const httplib::Request& req, httplib::Response& res) {

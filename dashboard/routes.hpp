@@ -48,11 +48,10 @@ struct RouteOptions {
   // server while its study runs; beyond the limit the answer is 503 and the page polls).
   std::atomic<int>* open_streams = nullptr;
   int max_streams = 24;
-  // Requests must name the dashboard in their Host header: a loopback name or `listen_host`,
-  // with the port listened on (known once listening). Off with --insecure.
+  // Requests must name the dashboard in their Host header: a loopback name or `listen_host`
+  // (lower case; an IPv6 one in brackets), any port. Off with --insecure.
   bool check_host = false;
   std::string listen_host;
-  const std::atomic<int>* port = nullptr;
 };
 
 // The HTTP status that stands for a failed read's gRPC code.

@@ -248,6 +248,12 @@ export async function studyPage(root, id) {
       if (done) { note.textContent = ''; return; }
       subscribe();
     } catch (err) {
+      // A refusal (the study is gone, the dashboard does not take this address) will not pass.
+      if (err.status >= 400 && err.status < 500) {
+        note.textContent = `Cannot read the study: ${err.message}`;
+        root.dataset.live = 'no';
+        return;
+      }
       note.textContent = `Cannot read the study (${err.message}); trying again in 3 s.`;
       setTimeout(poll, 3000);
     }
@@ -332,7 +338,7 @@ export async function runPage(root, id, params) {
       el('dt', {}, 'Attempts'), el('dd', {}, `${r.attempts} of ${r.max_attempts}`),
       el('dt', {}, 'Started, finished'), el('dd', {}, `${time(r.start_time_ms)} ${time(r.finish_time_ms)}`),
       r.lease_owner ? el('dt', {}, 'Worker') : '', r.lease_owner ? el('dd', {}, r.lease_owner) : '',
-      r.reused_from ? el('dt', {}, 'Reuses') : '', r.reused_from ? el('dd', {}, link(`/runs/${r.reused_from}`, r.reused_from)) : '',
+      r.reused_from ? el('dt', {}, 'Reuses') : '', r.reused_from ? el('dd', {}, link(`/runs/${encodeURIComponent(r.reused_from)}`, r.reused_from)) : '',
       r.last_error ? el('dt', {}, 'Error') : '', r.last_error ? el('dd', { class: 'wrap' }, r.last_error) : ''));
   drawHead(run);
   root.replaceChildren(head, el('h2', {}, 'Time series'), seriesBox, el('h2', {}, 'Frames'), frameBox);

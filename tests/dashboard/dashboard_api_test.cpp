@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "tests/support/in_process_server.hpp"
 // The dashboard's routes bring cpp-httplib, whose <resolv.h> defines a macro (_res) that
@@ -292,28 +293,34 @@ TEST_F(DashboardApi, StreamsBeyondTheLimitAreRefusedAndALeavingBrowserFreesItsSt
 
 TEST_F(DashboardApi, ARequestNamingAnotherHostIsRefused) {
   http::Listener other(2);
-  std::atomic<int> port{0};
   RouteOptions checked;
   checked.check_host = true;
-  checked.port = &port;
+  checked.listen_host = "127.0.0.1";
   add_routes(other.server(), reader_, metrics_, checked);
-  port = other.start("127.0.0.1:0", "dashboard");
+  const int port = other.start("127.0.0.1:0", "dashboard");
   httplib::Client http("127.0.0.1", port);
   std::string p = ":";
-  p += std::to_string(port.load());
+  p += std::to_string(port);
   // A page of another site whose name resolves to 127.0.0.1 sends its own name.
   const auto rebound = http.Get("/api/studies", {{"Host", "evil.example" + p}});
   ASSERT_TRUE(rebound);
   EXPECT_EQ(rebound->status, 403);
   EXPECT_NE(rebound->body.find("evil.example"), std::string::npos);
-  for (const std::string host : {"127.0.0.1", "localhost"}) {
-    const auto ok = http.Get("/api/studies", {{"Host", host + p}});
+  EXPECT_EQ(rebound->get_header_value_count("Content-Security-Policy"), 1u);
+  // Loopback names pass with any port or none: a tunnel (ssh -L 9000:127.0.0.1:PORT) sends
+  // its own port, a browser leaves out port 80.
+  for (const std::string& host : std::vector<std::string>{
+           "127.0.0.1" + p, "localhost" + p, "LocalHost:9000", "127.0.0.1", "[::1]:9000"}) {
+    const auto ok = http.Get("/api/studies", {{"Host", host}});
     ASSERT_TRUE(ok);
     EXPECT_EQ(ok->status, 200) << host;
   }
-  const auto wrong_port = http.Get("/api/studies", {{"Host", "127.0.0.1:1"}});
-  ASSERT_TRUE(wrong_port);
-  EXPECT_EQ(wrong_port->status, 403);
+  for (const std::string& host :
+       std::vector<std::string>{"127.0.0.1.evil.example" + p, "localhost.evil:80", "[::2]:80"}) {
+    const auto refused = http.Get("/api/studies", {{"Host", host}});
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->status, 403) << host;
+  }
 }
 
 TEST_F(DashboardApi, TheStatusSaysWhenNoMetricsAreConfiguredAndWhenTheyCannotBeRead) {
