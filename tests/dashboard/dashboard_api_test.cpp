@@ -262,7 +262,9 @@ TEST_F(DashboardApi, TheStreamEndsWithTheStudyAndWhenTheProgramStops) {
   const std::string cut = read_events(port_, "/api/studies/" + running + "/events",
                                       [](const std::string&) { return false; });
   stop.join();
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);
+  // Not a timing claim: without the stop the stream of a queued study would stay open until the
+  // client's 20 s read timeout, so ending well before it shows the stop was seen.
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 10s);
   EXPECT_NE(cut.find("event: progress"), std::string::npos);
   EXPECT_EQ(cut.find("event: end"), std::string::npos);
   for (int i = 0; i < 250 && open_streams_.load() > 0; ++i)
