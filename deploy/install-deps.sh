@@ -22,6 +22,12 @@ packages=(
   chromium fonts-dejavu-core  # tests: the dashboard's pages in a real browser, headless
   clang libclang-rt-14-dev  # deploy/fuzz.sh: libFuzzer targets under the sanitizers
   clang-format           # the committed .clang-format
+  python3-grpcio python3-protobuf  # clients/python: the Python client (granular_client)
+  python3-setuptools python3-venv  # clients/python: pip-installable package; its tests install it
+  python3-pytest         # tests: the Python client's tests
+  python3-pandas         # clients/python: results and series as DataFrames (optional there)
+  python3-matplotlib     # docs/examples/qp_vs_size_span.py, the Python client's plotting example
+  python3-vtk9           # tests: VTK files written by `granular-worker export` are read back
 )
 
 missing=()
