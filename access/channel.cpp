@@ -65,6 +65,31 @@ class TokenInterceptorFactory final : public grpc::experimental::ClientIntercept
 
 }  // namespace
 
+std::string resolve_server(const std::optional<std::string>& flag, const char* env) {
+  std::string address, source;
+  if (flag && !flag->empty()) {
+    address = *flag, source = "--server";
+  } else if (env != nullptr && *env != '\0') {
+    address = env, source = kServerEnv;
+  } else {
+    return std::string(kDefaultServer);
+  }
+  // Only a port of digits is checked: other targets (unix:PATH, [::1], dns:///HOST) are gRPC's
+  // to read.
+  const std::size_t colon = address.rfind(':');
+  if (address.starts_with("unix:") || colon == std::string::npos) return address;
+  const std::string port = address.substr(colon + 1);
+  if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos) return address;
+  const bool in_range = port.size() <= 5 && std::stoi(port) >= 1 && std::stoi(port) <= 65535;
+  if (!in_range) {
+    std::string message = source;
+    message.append(" ").append(address).append(": port ").append(port);
+    message.append(" is not in 1..65535");
+    throw std::invalid_argument(message);
+  }
+  return address;
+}
+
 ClientSecurity client_security(const std::string& token_file, const std::string& ca_file) {
   ClientSecurity s;
   if (!token_file.empty()) {

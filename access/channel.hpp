@@ -7,7 +7,9 @@
 #include <grpcpp/grpcpp.h>
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 
 namespace granular::access {
 
@@ -15,6 +17,14 @@ namespace granular::access {
 inline constexpr const char* kTokenEnv = "GRANULAR_TOKEN";           // the token itself
 inline constexpr const char* kTokenFileEnv = "GRANULAR_TOKEN_FILE";  // a file holding it
 inline constexpr const char* kTlsCaEnv = "GRANULAR_TLS_CA";          // the CA certificate file
+inline constexpr const char* kServerEnv = "GRANULAR_SERVER";         // the server's address
+inline constexpr std::string_view kDefaultServer = "127.0.0.1:50051";
+
+// The server address a program dials: `flag` (its --server) when given and not empty, else
+// `env` (getenv(kServerEnv), passed in so tests need not touch the environment) when set and
+// not empty, else kDefaultServer. Throws std::invalid_argument for a port of digits outside
+// 1..65535, naming where the address came from: gRPC would wrap 99999 to 34463 and dial that.
+std::string resolve_server(const std::optional<std::string>& flag, const char* env);
 
 struct ClientSecurity {
   std::string token;   // empty: none sent

@@ -21,25 +21,11 @@ constexpr int kMaxReconnectBackoffMs = 5000;
 }  // namespace
 
 std::string resolve_address(const std::optional<std::string>& flag, const char* env) {
-  std::string address, source;
-  if (flag && !flag->empty()) {
-    address = *flag, source = "--server";
-  } else if (env != nullptr && *env != '\0') {
-    address = env, source = kServerEnv;
-  } else {
-    return std::string(kDefaultServer);
+  try {
+    return access::resolve_server(flag, env);
+  } catch (const std::invalid_argument& e) {
+    throw ClientError(kExitBadRequest, e.what());
   }
-  // A port that is not one (gRPC would wrap 99999 to 34463 and dial that) is refused. Only a
-  // port of digits is checked: other targets (unix:PATH, [::1], dns:///HOST) are gRPC's to read.
-  const std::size_t colon = address.rfind(':');
-  if (address.starts_with("unix:") || colon == std::string::npos) return address;
-  const std::string port = address.substr(colon + 1);
-  if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos) return address;
-  const bool in_range = port.size() <= 5 && std::stoi(port) >= 1 && std::stoi(port) <= 65535;
-  if (!in_range)
-    throw ClientError(kExitBadRequest,
-                      source + " " + address + ": port " + port + " is not in 1..65535");
-  return address;
 }
 
 Connection::Connection(std::string address, std::chrono::milliseconds unary_timeout,

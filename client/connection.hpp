@@ -15,12 +15,10 @@
 
 namespace granular::client {
 
-inline constexpr std::string_view kDefaultServer = "127.0.0.1:50051";
-inline constexpr const char* kServerEnv = "GRANULAR_SERVER";
+inline constexpr std::string_view kDefaultServer = access::kDefaultServer;
+inline constexpr const char* kServerEnv = access::kServerEnv;
 
-// The address to dial: the --server flag when given, else the environment value when set and
-// not empty, else kDefaultServer. `env` is getenv(kServerEnv), passed in so tests need not
-// touch the process environment.
+// access::resolve_server, its refusal as a ClientError (exit code kExitBadRequest).
 std::string resolve_address(const std::optional<std::string>& flag, const char* env);
 
 class Connection {

@@ -56,13 +56,10 @@ int serve(const Args& a) {
         a.listen);
     return 2;
   }
-  std::string address = a.server;
-  if (address.empty()) {
-    const char* env = std::getenv("GRANULAR_SERVER");
-    address = env != nullptr && *env != '\0' ? env : "127.0.0.1:50051";
-  }
+  std::string address;
   access::ClientSecurity security;
   try {
+    address = access::resolve_server(a.server, std::getenv(access::kServerEnv));
     security = access::client_security(a.token_file, a.tls_ca);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -72,20 +72,22 @@ int serve(const ServeArgs& args) {
   fs::create_directories(work);
 
   access::ClientSecurity security;
+  std::string server;
   try {
+    server = access::resolve_server(args.server, std::getenv(access::kServerEnv));
     security = access::client_security(args.token_file, args.tls_ca);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  ServerLink link(args.server, id, g_stop, security);
+  ServerLink link(server, id, g_stop, security);
   v1::RegisterWorkerResponse reg;
   try {
     reg = link.register_worker(args.slots, host_name());
   } catch (const Stopping&) {
     return 130;
   } catch (const std::exception& e) {
-    spdlog::error("cannot register with {}: {}", args.server, e.what());
+    spdlog::error("cannot register with {}: {}", server, e.what());
     return 1;
   }
   LeasedRunOptions options;
@@ -96,7 +98,7 @@ int serve(const ServeArgs& args) {
   spdlog::info(
       "worker {} serving {} with {} slot(s) of {} thread(s), lease {} s, heartbeat {} ms, files in "
       "{}",
-      id, args.server, args.slots, args.threads, reg.lease_seconds(), options.heartbeat.count(),
+      id, server, args.slots, args.threads, reg.lease_seconds(), options.heartbeat.count(),
       work.string());
 
   std::mutex idle_mutex;
@@ -148,10 +150,9 @@ int serve(const ServeArgs& args) {
 void register_serve_command(CLI::App& app) {
   auto args = std::make_shared<ServeArgs>();
   CLI::App* cmd = app.add_subcommand("serve", "Lease runs from a granular-server and run them");
-  const char* env = std::getenv("GRANULAR_SERVER");
-  args->server = env && *env ? env : "127.0.0.1:50051";
-  cmd->add_option("--server", args->server, "Server address HOST:PORT (env GRANULAR_SERVER)")
-      ->capture_default_str();
+  cmd->add_option("--server", args->server,
+                  "Server address HOST:PORT (default: $GRANULAR_SERVER, else " +
+                      std::string(access::kDefaultServer) + ")");
   cmd->add_option("--token-file", args->token_file,
                   "File holding this worker's token (env GRANULAR_TOKEN_FILE, or the token in "
                   "GRANULAR_TOKEN)");

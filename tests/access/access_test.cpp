@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -97,6 +98,37 @@ TEST(ServerSecurity, BeyondLoopbackNeedsTlsAndTokensUnlessInsecure) {
   EXPECT_THROW(server_credentials("/nonexistent/cert.pem", "/nonexistent/key.pem"),
                std::runtime_error);
   EXPECT_NE(server_credentials("", ""), nullptr);
+}
+
+// Every program (the CLI, the worker, the dashboard) dials the address this gives.
+TEST(ServerAddress, TheFlagThenTheEnvironmentThenTheDefault) {
+  EXPECT_EQ(resolve_server(std::string("flag:1"), "env:2"), "flag:1");
+  EXPECT_EQ(resolve_server(std::string(), "env:2"), "env:2");
+  EXPECT_EQ(resolve_server(std::nullopt, "env:2"), "env:2");
+  EXPECT_EQ(resolve_server(std::nullopt, ""), std::string(kDefaultServer));
+  EXPECT_EQ(resolve_server(std::nullopt, nullptr), "127.0.0.1:50051");
+  // Targets gRPC reads itself pass as they are.
+  EXPECT_EQ(resolve_server(std::string("unix:/run/granular.sock"), nullptr),
+            "unix:/run/granular.sock");
+  EXPECT_EQ(resolve_server(std::string("dns:///head01:50051"), nullptr), "dns:///head01:50051");
+  EXPECT_EQ(resolve_server(std::string("[::1]:65535"), nullptr), "[::1]:65535");
+}
+
+TEST(ServerAddress, APortOutOfRangeIsRefusedNamingWhereItCameFrom) {
+  const auto message = [](const std::optional<std::string>& flag, const char* env) {
+    try {
+      resolve_server(flag, env);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(message(std::string("127.0.0.1:99999"), nullptr),
+            "--server 127.0.0.1:99999: port 99999 is not in 1..65535");
+  EXPECT_EQ(message(std::nullopt, "head01:0"),
+            "GRANULAR_SERVER head01:0: port 0 is not in 1..65535");
+  EXPECT_EQ(message(std::string("h:1234567"), nullptr),
+            "--server h:1234567: port 1234567 is not in 1..65535");
 }
 
 TEST(ClientSecurity, TheTokenAndCaComeFromFlagsThenTheEnvironment) {
