@@ -389,6 +389,14 @@ class LeasedRun final : public RunSink {
  private:
   // A frame in the archive, the checkpoint on disk, and copies of both queued for upload.
   void checkpoint(const SimpleShear& run) {
+    // A stop seen right after a checkpoint (one at the end of the compression, or a periodic one
+    // while SIGTERM arrived) finds the run at the same step: that checkpoint already holds this
+    // state, and its upload files, which may be on their way to the server, have this step's
+    // names. Writing them again would overwrite a file being sent, and the reporter, removing
+    // the sent copies, would then retry the newly queued ones, gone from disk, until killed.
+    const std::int64_t step = run.world().stats().steps;
+    if (step == last_checkpoint_step_) return;
+    last_checkpoint_step_ = step;
     const fs::path chk = dir_ / "checkpoint", arc = dir_ / "archive.h5";
     {
       std::ofstream out(dir_ / "checkpoint.tmp", std::ios::binary | std::ios::trunc);
@@ -399,7 +407,7 @@ class LeasedRun final : public RunSink {
     fs::rename(dir_ / "checkpoint.tmp", chk);
     if (run.phase() == ShearPhase::Shearing) archive_->append_frame(frame_of(run));
     archive_.reset();  // closed, so the copy is a complete HDF5 file
-    const std::string tag = std::to_string(run.world().stats().steps);
+    const std::string tag = std::to_string(step);
     const fs::path up_arc = dir_ / ("upload-" + tag + ".h5"), up_chk = dir_ / ("upload-" + tag);
     fs::copy_file(arc, up_arc, fs::copy_options::overwrite_existing);
     fs::copy_file(chk, up_chk, fs::copy_options::overwrite_existing);
@@ -418,6 +426,7 @@ class LeasedRun final : public RunSink {
   v1::RunProgress progress_;
   Clock::time_point shear_start_;
   std::int64_t first_step_ = 0;
+  std::int64_t last_checkpoint_step_ = -1;
   RunOutcome outcome_ = RunOutcome::Stopped;
 };
 
