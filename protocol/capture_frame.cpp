@@ -3,7 +3,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "protocol/simple_shear.hpp"
+
 namespace granular {
+
+Frame capture_frame(const SimpleShear& run) {
+  std::vector<ContactRecord> records;
+  run.world().contact_records(records);
+  return capture_frame(run.world(), records, run.world().stats().steps, run.strain());
+}
 
 Frame capture_frame(const World& world, const std::vector<ContactRecord>& records,
                     std::int64_t step, double strain) {

@@ -27,6 +27,19 @@ target_compile_definitions(protocol_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_
 granular_unit_tests(study granular_study)
 granular_unit_tests(db granular_db)
 granular_unit_tests(archive granular_archive granular_protocol)
+# The VTK export's tests parse its XML; the read-back with VTK's own Python readers follows below.
+granular_unit_tests(vtk_export granular_vtk_export tinyxml2::tinyxml2)
+# The export read back by VTK's own readers: a real short run (`granular-worker run --archive`)
+# exported, its files read with Debian's python3-vtk9 (so /usr/bin/python3, not a python3 found
+# first on PATH) and compared with an h5dump of its archive. Skipped, saying so, where VTK's
+# Python bindings or h5dump are missing (exit 77). It runs a simulation, so not beside the
+# integration tests.
+add_test(NAME VtkExport.ReadBackWithVtk
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_export/read_back_test.py
+                 --worker $<TARGET_FILE:granular-worker>
+                 --study ${CMAKE_CURRENT_SOURCE_DIR}/vtk_export/tiny-study.json)
+set_tests_properties(VtkExport.ReadBackWithVtk PROPERTIES LABELS integration TIMEOUT 120
+                     SKIP_RETURN_CODE 77 RESOURCE_LOCK granular_integration)
 granular_unit_tests(access granular_access)
 granular_unit_tests(client granular_client_lib)
 granular_unit_tests(dashboard granular_dashboard_lib granular_server_lib)
@@ -109,6 +122,27 @@ foreach(src ${integration_sources})
   gtest_discover_tests(${name} PROPERTIES LABELS integration TIMEOUT 300
                        RESOURCE_LOCK granular_integration DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The worker job array under a real Slurm cluster (tests/slurm/, label "slurm"): workers sbatch'ed
+# from deploy/slurm/granular-workers.sbatch, one scancel'ed mid-run. Opt-in: where no cluster
+# answers sinfo it exits 77 and ctest reports it skipped (deploy/slurm/setup-local-cluster.sh
+# makes a one-node cluster). Debian's python3, not whichever one PATH finds first.
+add_test(NAME Slurm.WorkerArrayHandsBackAScancelledRun
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.py)
+set_tests_properties(Slurm.WorkerArrayHandsBackAScancelledRun PROPERTIES
+  LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 420 RESOURCE_LOCK granular_integration
+  ENVIRONMENT "GRANULAR_SERVER_BIN=$<TARGET_FILE:granular-server>;GRANULAR_WORKER_BIN=$<TARGET_FILE:granular-worker>;GRANULAR_CLIENT_BIN=$<TARGET_FILE:granular>")
+
+# The Python client's tests (clients/python/tests, pytest) against a real server and worker of
+# this build: its stubs are regenerated from proto/ first (clients/python/generate_stubs.py).
+# Debian's python3, which has python3-grpcio and python3-pytest. It runs simulations, so not
+# beside the integration tests.
+add_test(NAME PythonClient.Pytest
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                 ${PROJECT_SOURCE_DIR}/clients/python/tests)
+set_tests_properties(PythonClient.Pytest PROPERTIES
+  LABELS integration TIMEOUT 600 RESOURCE_LOCK granular_integration
+  ENVIRONMENT "GRANULAR_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
 
 # The chaos soak (tests/soak/, label "soak"): many tiny runs through random SIGKILLs of workers
 # and the server. The test command runs its reduced size; GRANULAR_SOAK_FULL=1 the full one.

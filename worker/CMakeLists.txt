@@ -7,8 +7,9 @@ target_link_libraries(granular_worker_lib PUBLIC
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(granular_worker_lib PRIVATE ${GRANULAR_WARNINGS})
 
-add_executable(granular-worker main.cpp analyze_command.cpp demo_command.cpp run_command.cpp
-                               serve_command.cpp)
-target_link_libraries(granular-worker PRIVATE granular_worker_lib granular_picture CLI11::CLI11
+add_executable(granular-worker main.cpp analyze_command.cpp demo_command.cpp export_command.cpp
+                               run_command.cpp serve_command.cpp)
+target_link_libraries(granular-worker PRIVATE granular_worker_lib granular_picture
+                                              granular_vtk_export CLI11::CLI11
                                               nlohmann_json::nlohmann_json)
 target_compile_options(granular-worker PRIVATE ${GRANULAR_WARNINGS})

@@ -126,9 +126,7 @@ Input load(const std::string& run, const std::vector<RunParams>& runs) {
   std::ifstream f(in.file, std::ios::binary);
   if (!f) throw std::runtime_error("cannot read " + in.file.string());
   const SimpleShear s = SimpleShear::load_checkpoint(f, *params);
-  std::vector<ContactRecord> records;
-  s.world().contact_records(records);
-  in.frame = capture_frame(s.world(), records, s.world().stats().steps, s.strain());
+  in.frame = capture_frame(s);
   return in;
 }
 

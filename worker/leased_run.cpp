@@ -28,6 +28,9 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+// How long the reporter waits after a failed report before it tries again.
+constexpr std::chrono::milliseconds kRetryPause{1000};
+
 // Sends what the simulation produces, off the simulation thread.
 class Reporter {
  public:
@@ -99,6 +102,7 @@ class Reporter {
       rows_.clear();
       auto uploads = std::move(uploads_);
       uploads_.clear();
+      bool failed = false;
       const v1::RunProgress progress = progress_;
       const bool draining = draining_;
       lock.unlock();
@@ -117,6 +121,13 @@ class Reporter {
         // only the ones not yet sent go back in the queue.
         while (!uploads.empty()) {
           const auto& [kind, path] = uploads.front();
+          if (!fs::exists(path)) {
+            // Nothing can send a file that is gone; retrying it would fail forever.
+            spdlog::error("run {}: its {} {} is gone from disk (dropped)", run_id_, kind,
+                          path.string());
+            uploads.erase(uploads.begin());
+            continue;
+          }
           try {
             if (!cancelled_) link_.upload(run_id_, kind, path);
           } catch (const RpcError& e) {
@@ -148,7 +159,9 @@ class Reporter {
         lock.lock();
         return;
       } catch (const std::exception& e) {
-        spdlog::warn("run {}: report failed, will retry: {}", run_id_, e.what());
+        spdlog::warn("run {}: report failed, will retry in {} ms: {}", run_id_, kRetryPause.count(),
+                     e.what());
+        failed = true;
       }
       lock.lock();
       // What could not be sent goes back in front of what came meanwhile.
@@ -162,6 +175,10 @@ class Reporter {
         return;
       }
       if (draining_ && rows_.empty() && uploads_.empty()) return;
+      // The wait above wakes at once while uploads are queued (and always while draining): a
+      // failure that is not the network's (with_retry waits those out), such as a disk error,
+      // would be retried in a tight loop that spins a core and floods the log.
+      if (failed) wake_.wait_for(lock, kRetryPause, [&] { return quit_; });
     }
   }
 
@@ -177,12 +194,6 @@ class Reporter {
   std::atomic<bool> cancelled_{false}, lease_lost_{false};
   std::thread thread_;
 };
-
-Frame frame_of(const SimpleShear& run) {
-  std::vector<ContactRecord> records;
-  run.world().contact_records(records);
-  return capture_frame(run.world(), records, run.world().stats().steps, run.strain());
-}
 
 archive::ArchiveHeader header_of(const v1::RunAssignment& a, const RunParams& p) {
   archive::ArchiveHeader h;
@@ -291,7 +302,7 @@ class LeasedRun final : public RunSink {
   }
   void on_compressed(SimpleShear& run, const CompressionReport&) override {
     archive_.emplace(archive::Writer::create(dir_ / "archive.h5", header_of(a_, params_)));
-    archive_->append_frame(frame_of(run));
+    archive_->append_frame(capture_frame(run));
     checkpoint(run);
   }
   void on_shear_start(const SimpleShear& run) override {
@@ -342,7 +353,7 @@ class LeasedRun final : public RunSink {
   // server, then the run is failed for good (another attempt would fail the same way).
   void on_failed(SimpleShear& run, const HealthIssue& failure,
                  const nlohmann::json& details) override {
-    archive_->append_frame(frame_of(run));
+    archive_->append_frame(capture_frame(run));
     archive_->write_results(run.steady_state(), run.compression(), details.dump());
     archive_->finish();
     archive_.reset();
@@ -362,7 +373,7 @@ class LeasedRun final : public RunSink {
   }
 
   void on_finished(SimpleShear& run, const nlohmann::json& details) override {
-    archive_->append_frame(frame_of(run));
+    archive_->append_frame(capture_frame(run));
     archive_->write_results(run.steady_state(), run.compression(), details.dump());
     archive_->finish();
     archive_.reset();
@@ -405,7 +416,7 @@ class LeasedRun final : public RunSink {
       if (!out) throw std::runtime_error("cannot write " + (dir_ / "checkpoint.tmp").string());
     }
     fs::rename(dir_ / "checkpoint.tmp", chk);
-    if (run.phase() == ShearPhase::Shearing) archive_->append_frame(frame_of(run));
+    if (run.phase() == ShearPhase::Shearing) archive_->append_frame(capture_frame(run));
     archive_.reset();  // closed, so the copy is a complete HDF5 file
     const std::string tag = std::to_string(step);
     const fs::path up_arc = dir_ / ("upload-" + tag + ".h5"), up_chk = dir_ / ("upload-" + tag);

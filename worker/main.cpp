@@ -1,7 +1,7 @@
 // granular-worker: runs the contact-dynamics engine. Sub-commands are registered by their own
 // files: `run` runs a study without a server, `serve` runs the runs a granular-server hands
-// out, `analyze` computes the microstructure of a run's stored state, `demo` runs the engine's
-// built-in box scene.
+// out, `analyze` computes the microstructure of a run's stored state, `export` writes a run
+// archive as VTK files for ParaView, `demo` runs the engine's built-in box scene.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -12,6 +12,7 @@
 
 #include "worker/analyze_command.hpp"
 #include "worker/demo_command.hpp"
+#include "worker/export_command.hpp"
 #include "worker/run_command.hpp"
 #include "worker/serve_command.hpp"
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   granular::register_analyze_command(app);
   granular::register_demo_command(app);
+  granular::register_export_command(app);
   granular::register_run_command(app);
   granular::register_serve_command(app);
   try {

@@ -13,8 +13,11 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
+#include "archive/archive.hpp"
+#include "protocol/capture_frame.hpp"
 #include "protocol/simple_shear.hpp"
 #include "study/study_error.hpp"
 #include "study/study_json.hpp"
@@ -39,6 +42,7 @@ struct RunArgs {
   std::string out;
   std::int64_t compress_steps = 0;
   int threads = 1;
+  bool archive = false;
 };
 
 // Writes through a temporary file and a rename, so a kill never leaves half a file.
@@ -113,14 +117,20 @@ class Progress {
 
 // A standalone run's output: files in the output folder. NAME.checkpoint while it runs (it
 // resumes from there), NAME.csv with the series so far, and at the end NAME.json (the
-// summary) and NAME.final (the final state, for `granular-worker analyze`).
+// summary) and NAME.final (the final state, for `granular-worker analyze`). With an archive
+// header (--archive), NAME.h5 too: the HDF5 archive a served run leaves (docs/archive.md),
+// with the same frames (the compressed sample, every checkpoint, the end), for
+// `granular-worker analyze` and `export`.
 class FileSink final : public RunSink {
  public:
-  FileSink(const fs::path& dir, const std::string& name, std::string label)
+  FileSink(const fs::path& dir, const std::string& name, std::string label,
+           std::optional<archive::ArchiveHeader> header)
       : csv_(dir / (name + ".csv")),
         checkpoint_(dir / (name + ".checkpoint")),
         done_(dir / (name + ".json")),
         final_(dir / (name + ".final")),
+        archive_path_(dir / (name + ".h5")),
+        header_(std::move(header)),
         label_(label),
         progress_(std::move(label)) {}
 
@@ -130,20 +140,32 @@ class FileSink final : public RunSink {
     try {
       auto run = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(c, params));
       spdlog::info("{}: resuming from {}", label_, checkpoint_.string());
+      if (header_) resume_archive(*run);
       return run;
     } catch (const std::exception& e) {
       spdlog::warn("{}: ignoring checkpoint {} ({})", label_, checkpoint_.string(), e.what());
       return nullptr;
     }
   }
-  void on_compressed(SimpleShear& run, const CompressionReport&) override { save(run); }
+  void on_compressed(SimpleShear& run, const CompressionReport&) override {
+    if (header_) {
+      archive_.emplace(archive::Writer::create(archive_path_, *header_));
+      archive_->append_frame(capture_frame(run));
+    }
+    save(run);
+  }
   void on_shear_start(const SimpleShear& run) override {
     progress_.begin(run.world().stats().steps);
   }
-  void on_row(const SimpleShear& run, const SeriesRow& row) override { progress_.update(run, row); }
+  void on_row(const SimpleShear& run, const SeriesRow& row) override {
+    if (archive_) archive_->append_series(row);
+    progress_.update(run, row);
+  }
   void on_checkpoint(SimpleShear& run) override {
     save(run);
     write_csv(csv_, run);
+    // At the checkpoint's step: a resumed run keeps this frame (truncate_after).
+    if (archive_ && run.phase() == ShearPhase::Shearing) archive_->append_frame(capture_frame(run));
   }
   bool should_stop() const override { return g_stop.load(); }
   void on_stopped(SimpleShear& run) override {
@@ -168,6 +190,25 @@ class FileSink final : public RunSink {
   const json& result() const { return result_; }
 
  private:
+  // The archive beside the checkpoint, cut back to it; a new one with the series so far when
+  // there is none or it cannot be opened (the frames before the checkpoint are then lost).
+  void resume_archive(const SimpleShear& run) {
+    const std::int64_t step = run.world().stats().steps;
+    if (fs::exists(archive_path_)) {
+      try {
+        archive_.emplace(archive::Writer::open_append(archive_path_));
+        archive_->truncate_after(step);
+        return;
+      } catch (const std::exception& e) {
+        archive_.reset();
+        spdlog::warn("{}: cannot continue {} ({}); starting it again", label_,
+                     archive_path_.string(), e.what());
+      }
+    }
+    archive_.emplace(archive::Writer::create(archive_path_, *header_));
+    for (const SeriesRow& r : run.series())
+      archive_->append_series(r);
+  }
   void save(const SimpleShear& run) {
     write_atomically(checkpoint_, [&](std::ostream& o) { run.save_checkpoint(o); });
   }
@@ -179,12 +220,21 @@ class FileSink final : public RunSink {
     result_["state"] = state;
     if (!error.empty()) result_["error"] = error;
     result_["series_csv"] = csv_.string();
+    if (archive_) {
+      result_["archive"] = archive_path_.string();
+      archive_->append_frame(capture_frame(run));
+      archive_->write_results(run.steady_state(), run.compression(), result_.dump());
+      archive_->finish();
+      archive_.reset();
+    }
     write_atomically(done_, [&](std::ostream& o) { o << result_.dump(2) << '\n'; });
     // The final state, for `granular-worker analyze`; never resumed from.
     write_atomically(final_, [&](std::ostream& o) { run.save_checkpoint(o); });
     fs::remove(checkpoint_);
   }
-  const fs::path csv_, checkpoint_, done_, final_;
+  const fs::path csv_, checkpoint_, done_, final_, archive_path_;
+  const std::optional<archive::ArchiveHeader> header_;
+  std::optional<archive::Writer> archive_;
   const std::string label_;
   Progress progress_;
   json result_;
@@ -199,8 +249,11 @@ int run_study(const RunArgs& a) {
   std::stringstream text;
   text << in.rdbuf();
   std::vector<RunParams> runs;
+  std::string study_json;  // the study in protobuf's JSON form, for the archives' header
   try {
-    runs = expand_runs(parse_study_json(text.str()));
+    const v1::Study study = parse_study_json(text.str());
+    study_json = study_to_json(study);
+    runs = expand_runs(study);
   } catch (const StudyError& e) {
     std::cerr << "error: " << a.study << ": " << e.what() << "\n";
     return 2;
@@ -227,7 +280,20 @@ int run_study(const RunArgs& a) {
         continue;
       }
     }
-    FileSink sink(dir, name, label);
+    std::optional<archive::ArchiveHeader> header;
+    if (a.archive) {
+      header.emplace();
+      header->software_version = GRANULAR_VERSION;
+      header->study_json = study_json;
+      header->run_name = name;
+      header->params_hash = hash;
+      header->params_text = canonical_run_text(p);
+      header->particles = p.particles;
+      header->size_span = p.size_span;
+      header->seed = p.seed;
+      header->shape_case = to_string(p.shape_case);
+    }
+    FileSink sink(dir, name, label, std::move(header));
     try {
       const DriveOptions options{a.threads, a.compress_steps, label};
       const DriveResult r = drive_run(p, hash, options, sink);
@@ -268,6 +334,9 @@ void register_run_command(CLI::App& app) {
                   "Threads of the contact solver per run (docs/performance.md, parallel solve)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
+  cmd->add_flag("--archive", args->archive,
+                "Also write each run's HDF5 archive, <out>/<name>.h5 (docs/archive.md), for "
+                "`analyze` and `export`");
   cmd->callback([args] { std::exit(run_study(*args)); });
 }
 
