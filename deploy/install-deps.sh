@@ -23,7 +23,7 @@ packages=(
   clang libclang-rt-14-dev  # deploy/fuzz.sh: libFuzzer targets under the sanitizers
   clang-format           # the committed .clang-format
   python3-grpcio python3-protobuf  # clients/python: the Python client (granular_client)
-  python3-setuptools python3-venv  # clients/python: pip-installable package; its tests install it
+  python3-setuptools python3-wheel python3-venv  # clients/python: pip-installable; its tests install it
   python3-pytest         # tests: the Python client's tests
   python3-pandas         # clients/python: results and series as DataFrames (optional there)
   python3-matplotlib     # docs/examples/qp_vs_size_span.py, the Python client's plotting example

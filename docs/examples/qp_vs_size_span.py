@@ -8,29 +8,50 @@
 # size span S, one line per study, with error bars: the standard deviation over the seeds of
 # each S, or the steady window's own when a study has one seed.
 
+# %% [markdown]
+# In a notebook, set the studies (and the server) in the cell below; as a script, they come
+# from the command line.
+
+# %%
+STUDIES = []    # e.g. ["st-0123456789abcdef", "st-fedcba9876543210"]
+SERVER = None   # HOST:PORT; None: $GRANULAR_SERVER, else 127.0.0.1:50051
+OUT = "qp_vs_size_span.png"
+
 # %%
 import argparse
 import pathlib
 import statistics
 import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "clients" / "python"))
-import granular_client as gc  # noqa: E402  (the source tree's copy, if not pip-installed)
+IN_NOTEBOOK = "ipykernel" in sys.modules
+# The source tree's copy of the client, when it is not pip-installed; from a notebook the
+# repository is taken to be the working folder or one above it.
+here = pathlib.Path.cwd() if IN_NOTEBOOK else pathlib.Path(__file__).resolve().parent
+for folder in [here, *here.parents]:
+    if (folder / "clients" / "python" / "granular_client").is_dir():
+        sys.path.insert(0, str(folder / "clients" / "python"))
+        break
+import granular_client as gc  # noqa: E402
 
 parser = argparse.ArgumentParser(description="q/p and solid fraction against S")
-parser.add_argument("studies", nargs="+", help="study ids (st-...)")
+parser.add_argument("studies", nargs="*" if IN_NOTEBOOK else "+", help="study ids (st-...)")
 parser.add_argument("--server", help="HOST:PORT (default $GRANULAR_SERVER or 127.0.0.1:50051)")
-parser.add_argument("--out", default="qp_vs_size_span.png", help="figure file (PNG, SVG, PDF)")
-args = parser.parse_args()
+parser.add_argument("--out", help="figure file (PNG, SVG, PDF); default " + OUT)
+args = parser.parse_args([] if IN_NOTEBOOK else None)
+studies = args.studies or STUDIES
+server = args.server or SERVER
+out = args.out or OUT
+if not studies:
+    raise SystemExit("no study given: set STUDIES above, or pass study ids")
 
 # %% [markdown]
 # ## The results, one row per run
 # `results_dataframe` needs pandas; `results` gives the same as plain dicts.
 
 # %%
-client = gc.Client(args.server)
+client = gc.Client(server)
 curves = {}
-for study_id in args.studies:
+for study_id in studies:
     record = client.study(study_id)
     by_span = {}
     for r in client.results(study_id):
@@ -49,7 +70,7 @@ for study_id in args.studies:
     print(f"{study_id}  {label}")
     print("     S      q/p      ±   solid fr.      ±  seeds")
     for span, qp, qp_err, nu, nu_err, n in rows:
-        print(f"  {span:4.2f}  {qp:7.4f}  {qp_err:6.4f}  {nu:9.4f}  {nu_err:6.4f}  {n:5d}")
+        print(f"  {span:<4g}  {qp:7.4f}  {qp_err:6.4f}  {nu:9.4f}  {nu_err:6.4f}  {n:5d}")
 client.close()
 
 # %% [markdown]
@@ -58,7 +79,7 @@ client.close()
 # %%
 import matplotlib  # noqa: E402
 
-if "ipykernel" not in sys.modules:
+if not IN_NOTEBOOK:
     matplotlib.use("Agg")  # a file, no window, when run as a script
 import matplotlib.pyplot as plt  # noqa: E402
 
@@ -74,5 +95,5 @@ ax_nu.set(xlabel="size span S", ylabel="steady solid fraction", title="solid fra
 for ax in (ax_qp, ax_nu):
     ax.grid(alpha=0.3)
 ax_qp.legend(fontsize="small")
-fig.savefig(args.out, dpi=120)
-print(f"wrote {args.out}")
+fig.savefig(out, dpi=120)
+print(f"wrote {out}")

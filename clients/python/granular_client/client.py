@@ -10,6 +10,7 @@ import ipaddress
 import json
 import os
 import pathlib
+import threading
 import time
 import uuid
 from typing import Any, Callable, Iterator, Mapping
@@ -17,9 +18,9 @@ from typing import Any, Callable, Iterator, Mapping
 import grpc
 
 from granular_client import convert
-from granular_client.errors import GranularError, from_rpc_error
+from granular_client.errors import GranularError, Unavailable, from_rpc_error
 from granular_client._proto.granular.v1 import service_pb2, service_pb2_grpc
-from granular_client._proto.grpc.health.v1 import health_pb2, health_pb2_grpc
+from granular_client._proto.vendor.grpc.health.v1 import health_pb2
 
 DEFAULT_SERVER = "127.0.0.1:50051"
 SERVER_ENV = "GRANULAR_SERVER"
@@ -36,33 +37,41 @@ MAX_MESSAGE_BYTES = 256 * 1024 * 1024
 # a restarted server within seconds.
 _MAX_RECONNECT_BACKOFF_MS = 5000
 
+# The server resends a watched study's state every 10 s even when nothing changed, so a stream
+# silent for much longer is taken as lost (a host that died without closing the connection
+# would otherwise hold a watch forever: gRPC clients send no keepalive by default).
+WATCH_SILENCE_SECONDS = 30.0
+# How long a watch goes on trying to reach a server it lost, as `granular watch --retry-for`.
+WATCH_RETRY_SECONDS = 300.0
+_RETRIED = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED)
+_HEALTH_CHECK = "/grpc.health.v1.Health/Check"
+
 def _env(name: str) -> str | None:
     value = os.environ.get(name)
     return value if value else None
 
 
 def _is_loopback(target: str) -> bool:
-    host = target
-    if host.startswith("ipv4:") or host.startswith("ipv6:"):
-        host = host.split(":", 1)[1]
-    if host.startswith("["):
-        host = host[1:host.find("]")] if "]" in host else host
-    elif host.count(":") == 1:
-        host = host.rsplit(":", 1)[0]
+    # As the C++ clients decide (access/server_security.cpp): HOST before the last colon,
+    # brackets taken off; "localhost" or a numeric loopback address only, since a name may
+    # resolve anywhere. Targets with a scheme (ipv4:, dns:) are not taken as loopback.
+    host = target.rsplit(":", 1)[0] if ":" in target else target
+    if len(host) >= 2 and host[0] == "[" and host[-1] == "]":
+        host = host[1:-1]
     if host == "localhost":
         return True
     try:
-        return ipaddress.ip_address(host).is_loopback  # numeric only: names may resolve anywhere
+        return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return False
 
 
 def _read_token_file(path: str) -> str:
     try:
-        text = pathlib.Path(path).read_text()
+        text = pathlib.Path(path).read_text(encoding="utf-8")
     except OSError as e:
         raise ValueError(f"cannot read the token file {path}: {e.strerror}") from e
-    token = text.split("\n", 1)[0].strip()
+    token = text.split("\n", 1)[0].strip(" \t\r")
     if not token:
         raise ValueError(f"the token file {path} is empty")
     return token
@@ -73,7 +82,7 @@ def _check_server(address: str, source: str) -> str:
     if address.startswith("unix:") or ":" not in address:
         return address
     port = address.rsplit(":", 1)[1]
-    if port.isdigit() and not (len(port) <= 5 and 1 <= int(port) <= 65535):
+    if port.isascii() and port.isdigit() and not (len(port) <= 5 and 1 <= int(port) <= 65535):
         raise ValueError(f"{source} {address}: port {port} is not in 1..65535")
     return address
 
@@ -179,18 +188,37 @@ class Client:
             if token:
                 credentials = grpc.composite_channel_credentials(
                     credentials, grpc.metadata_call_credentials(_BearerToken(token)))
-            channel = grpc.secure_channel(self.server, credentials, options=options)
+
+            def dial():
+                return grpc.secure_channel(self.server, credentials, options=options)
         else:
             # A token in the clear beyond this machine could be read on the way and reused.
             if token and not _is_loopback(self.server):
                 raise ValueError(f"the token would travel unencrypted to {self.server}: give "
                                  f"the server's CA (tls_ca= or ${TLS_CA_ENV})")
-            channel = grpc.insecure_channel(self.server, options=options)
-            if token:
-                channel = grpc.intercept_channel(channel, _TokenInterceptor(token))
+
+            def dial():
+                channel = grpc.insecure_channel(self.server, options=options)
+                return grpc.intercept_channel(channel, _TokenInterceptor(token)) if token else \
+                    channel
+        self._dial = dial
+        self._use(dial())
+
+    def _use(self, channel) -> None:
         self._channel = channel
         self._stub = service_pb2_grpc.StudyServiceStub(channel)
-        self._health = health_pb2_grpc.HealthStub(channel)
+        # Called by its method path: the client's copy of the health messages has a package of
+        # its own (generate_stubs.py), which a generated stub would put in the path.
+        self._health_check = channel.unary_unary(
+            _HEALTH_CHECK, request_serializer=health_pb2.HealthCheckRequest.SerializeToString,
+            response_deserializer=health_pb2.HealthCheckResponse.FromString)
+
+    def _redial(self) -> None:
+        # A silent stream says the connection itself is dead (a host gone without closing it);
+        # gRPC would keep sending calls down it, so a new channel makes a new connection.
+        old = self._channel
+        self._use(self._dial())
+        old.close()
 
     # --- plumbing ---------------------------------------------------------------------------
 
@@ -217,7 +245,7 @@ class Client:
     def health(self) -> str:
         """The server's health: "SERVING", or "NOT_SERVING" while its store is stuck."""
         try:
-            reply = self._health.Check(health_pb2.HealthCheckRequest(), timeout=self.timeout)
+            reply = self._health_check(health_pb2.HealthCheckRequest(), timeout=self.timeout)
         except grpc.RpcError as e:
             raise from_rpc_error(e, "Health.Check") from None
         return health_pb2.HealthCheckResponse.ServingStatus.Name(reply.status)
@@ -239,13 +267,15 @@ class Client:
     @staticmethod
     def _study_text(study) -> str:
         if isinstance(study, Mapping):
-            return json.dumps(study)
+            # numpy scalars (a seed from np.arange, say) as the Python numbers they hold.
+            return json.dumps(study, default=lambda v: v.item() if hasattr(v, "item") else
+                              _not_json(v))
         if isinstance(study, (str, os.PathLike)):
             text = os.fspath(study)
             if isinstance(study, str) and text.lstrip().startswith("{"):
                 return text
             try:
-                return pathlib.Path(text).read_text()
+                return pathlib.Path(text).read_text(encoding="utf-8")
             except OSError as e:
                 raise ValueError(f"cannot read the study file {text}: {e.strerror}") from e
         raise TypeError(f"a study is a dict, a file path or JSON text (got {type(study).__name__})")
@@ -287,50 +317,99 @@ class Client:
         return convert.to_dict(self._call("CancelStudy",
                                           service_pb2.CancelStudyRequest(id=study_id)))
 
-    def events(self, study_id: str) -> Iterator[dict[str, Any]]:
+    def events(self, study_id: str, *,
+               silence: float = WATCH_SILENCE_SECONDS) -> Iterator[dict[str, Any]]:
         """The study's progress events ({"study", "runs", "final"}) as the server sends them,
-        until the study ends. Leaving the loop ends the stream."""
-        return self._events_until(study_id, None)
+        until the final one. A stream that ends before it, or stays silent for `silence`
+        seconds, raises Unavailable. Leaving the loop early leaves the stream open until the
+        iterator is garbage-collected: call its close() to end it at once."""
+        return self._events_until(study_id, None, silence)
 
     def watch(self, study_id: str, progress: Callable[[dict[str, Any]], None] | None = None, *,
-              timeout: float | None = None, reconnect: bool = True) -> dict[str, Any]:
+              timeout: float | None = None, reconnect: bool = True,
+              retry_for: float = WATCH_RETRY_SECONDS,
+              silence: float = WATCH_SILENCE_SECONDS) -> dict[str, Any]:
         """Waits until the study ends and returns its final record.
 
         progress, if given, is called with every event ({"study", "runs": [per-run progress:
-        state, phase, strain, target_strain, q_over_p, seconds_left...], "final"}). With
-        reconnect, a server that goes away mid-watch is waited for (as `granular watch` does).
+        state, phase, strain, target_strain, q_over_p, seconds_left...], "final"}).
+        reconnect: a server that goes away (or a stream silent for `silence` seconds) is
+        dialled again every half second, for up to `retry_for` seconds without an answer, as
+        `granular watch` does; then the last Unavailable is raised. Without reconnect the
+        first one is.
         timeout: seconds in all, then DeadlineExceeded.
         """
         deadline = None if timeout is None else time.monotonic() + timeout
+        last_contact = time.monotonic()
         while True:
+            events = self._events_until(study_id, deadline, silence)
             try:
-                for event in self._events_until(study_id, deadline):
+                while True:
+                    try:
+                        event = next(events)
+                    except GranularError as e:
+                        if not reconnect or e.code not in _RETRIED:
+                            raise
+                        lost = e
+                        if isinstance(e, _Silent):
+                            self._redial()
+                        break
+                    last_contact = time.monotonic()
+                    # Outside the try above: an error of the callback's own is not a lost
+                    # stream.
                     if progress is not None:
                         progress(event)
                     if event["final"]:
                         return event["study"]
-                # The stream ended without a final event: the server went away cleanly.
-            except GranularError as e:
-                if not reconnect or e.code not in (grpc.StatusCode.UNAVAILABLE,
-                                                   grpc.StatusCode.CANCELLED):
-                    raise
-            if deadline is not None and time.monotonic() >= deadline:
-                break
+            finally:
+                events.close()
+            now = time.monotonic()
+            if now - last_contact >= retry_for:
+                raise lost
+            if deadline is not None and now >= deadline:
+                raise from_rpc_error(_Timeout(study_id, lost), "WatchStudy") from lost
             time.sleep(0.5)
-        raise from_rpc_error(_Timeout(study_id), "WatchStudy")
 
-    def _events_until(self, study_id: str, deadline: float | None):
+    def _events_until(self, study_id: str, deadline: float | None, silence: float):
         left = None if deadline is None else max(0.001, deadline - time.monotonic())
         call = self._stub.WatchStudy(service_pb2.WatchStudyRequest(id=study_id), timeout=left)
+        silent = threading.Event()
+        timer: threading.Timer | None = None
+
+        def arm():
+            nonlocal timer
+            timer = threading.Timer(silence, lambda: (silent.set(), call.cancel()))
+            timer.daemon = True
+            timer.start()
+
+        final = False
         try:
-            for event in call:
-                yield convert.to_dict(event)
+            arm()
+            for message in call:
+                timer.cancel()  # the consumer's time does not count as the server's silence
+                event = convert.to_dict(message)
+                final = event["final"]
+                yield event
+                if final:
+                    return
+                arm()
         except grpc.RpcError as e:
+            if silent.is_set():
+                raise _Silent(grpc.StatusCode.UNAVAILABLE,
+                              f"no event from {self.server} for {silence:g} s (the server "
+                              "resends the state every 10 s): the connection is taken as lost",
+                              "WatchStudy") from None
             if e.code() == grpc.StatusCode.DEADLINE_EXCEEDED:
                 raise from_rpc_error(_Timeout(study_id), "WatchStudy") from None
             raise from_rpc_error(e, "WatchStudy") from None
         finally:
+            if timer is not None:
+                timer.cancel()
             call.cancel()
+        if not final:
+            raise Unavailable(grpc.StatusCode.UNAVAILABLE,
+                              f"the stream from {self.server} ended before the study did",
+                              "WatchStudy")
 
     def results(self, study_id: str) -> list[dict[str, Any]]:
         """The steady state of every succeeded run, in study order: solid_fraction, q_over_p,
@@ -397,22 +476,32 @@ class Client:
             request.width_px = float(width_px)
         reply = convert.to_dict(self._call("GetPicture", request))
         if path is not None:
-            pathlib.Path(path).write_text(reply["svg"])
+            pathlib.Path(path).write_text(reply["svg"], encoding="utf-8")
         return reply
+
+
+class _Silent(Unavailable):
+    """A watch's stream that stayed silent past its limit."""
+
+
+def _not_json(value):
+    raise TypeError(f"a study holds a {type(value).__name__}, which has no JSON form")
 
 
 class _Timeout(grpc.RpcError):
     """The client's own deadline for a watch, in the shape from_rpc_error reads."""
 
-    def __init__(self, study_id: str):
+    def __init__(self, study_id: str, lost: GranularError | None = None):
         super().__init__()
         self._study_id = study_id
+        self._lost = lost
 
     def code(self):
         return grpc.StatusCode.DEADLINE_EXCEEDED
 
     def details(self):
-        return f"study {self._study_id} had not ended when the watch's timeout ran out"
+        text = f"study {self._study_id} had not ended when the watch's timeout ran out"
+        return text if self._lost is None else f"{text} (the server was lost: {self._lost})"
 
     def trailing_metadata(self):
         return ()

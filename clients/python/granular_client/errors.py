@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import grpc
 
-from granular_client._proto.google.rpc import error_details_pb2, status_pb2
+from granular_client._proto.vendor.google.rpc import error_details_pb2, status_pb2
 
 _DETAILS_KEY = "grpc-status-details-bin"
 
@@ -59,7 +59,7 @@ class GranularError(Exception):
     @property
     def field(self) -> str | None:
         """The first bad field named by the server (BadRequest), or None."""
-        return self.violations[0].field if self.violations else None
+        return self.violations[0].field or None if self.violations else None
 
 
 class InvalidArgument(GranularError, ValueError):
@@ -116,22 +116,28 @@ def _decode_details(blob: bytes):
     violations: list[FieldViolation] = []
     resource: Resource | None = None
     preconditions: list[Precondition] = []
-    status = status_pb2.Status()
     try:
-        status.ParseFromString(blob)
+        status = status_pb2.Status.FromString(blob)
     except Exception:  # a trailer we cannot read must not hide the error itself
         return violations, resource, preconditions
-    for any_msg in status.details:
-        bad = error_details_pb2.BadRequest()
-        info = error_details_pb2.ResourceInfo()
-        pre = error_details_pb2.PreconditionFailure()
-        if any_msg.Is(bad.DESCRIPTOR) and any_msg.Unpack(bad):
-            violations += [FieldViolation(v.field, v.description) for v in bad.field_violations]
-        elif any_msg.Is(info.DESCRIPTOR) and any_msg.Unpack(info):
-            resource = Resource(info.resource_type, info.resource_name, info.description)
-        elif any_msg.Is(pre.DESCRIPTOR) and any_msg.Unpack(pre):
-            preconditions += [Precondition(v.type, v.subject, v.description)
-                              for v in pre.violations]
+    for detail in status.details:
+        # By the type's name in the Any: the client's copies of these messages have a package
+        # of their own (generate_stubs.py), and the same wire format.
+        kind = detail.type_url.rsplit("/", 1)[-1]
+        try:
+            if kind == "google.rpc.BadRequest":
+                bad = error_details_pb2.BadRequest.FromString(detail.value)
+                violations += [FieldViolation(v.field, v.description)
+                               for v in bad.field_violations]
+            elif kind == "google.rpc.ResourceInfo":
+                info = error_details_pb2.ResourceInfo.FromString(detail.value)
+                resource = Resource(info.resource_type, info.resource_name, info.description)
+            elif kind == "google.rpc.PreconditionFailure":
+                pre = error_details_pb2.PreconditionFailure.FromString(detail.value)
+                preconditions += [Precondition(v.type, v.subject, v.description)
+                                  for v in pre.violations]
+        except Exception:  # one unreadable detail: keep the others
+            continue
     return violations, resource, preconditions
 
 

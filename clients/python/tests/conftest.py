@@ -19,6 +19,11 @@ generate_stubs.generate()  # the stubs of this tree's protos, regenerated if a .
 
 import granular_client as gc  # noqa: E402
 
+# The tests choose their own servers, tokens and CAs: settings of the caller's shell (as
+# docs/service.md has users export them) must not reach the clients or the worker.
+for _name in ("GRANULAR_SERVER", "GRANULAR_TOKEN", "GRANULAR_TOKEN_FILE", "GRANULAR_TLS_CA"):
+    os.environ.pop(_name, None)
+
 
 def build_dir() -> pathlib.Path:
     return pathlib.Path(os.environ.get("GRANULAR_BUILD_DIR", REPO / "build"))

@@ -45,3 +45,30 @@ def test_missing_stubs_are_explained(tmp_path):
                          text=True, cwd=tmp_path)
     assert run.returncode != 0
     assert "generate_stubs.py" in run.stderr
+
+
+_OTHER_PROTOS = """
+from google.protobuf import descriptor_pb2, descriptor_pool
+
+# The standard files as another library ships them (googleapis-common-protos,
+# grpcio-health-checking): same names, other contents than the client's.
+for name, package, message in [("google/rpc/status.proto", "google.rpc", "Status"),
+                               ("google/rpc/error_details.proto", "google.rpc", "BadRequest"),
+                               ("grpc/health/v1/health.proto", "grpc.health.v1",
+                                "HealthCheckRequest")]:
+    f = descriptor_pb2.FileDescriptorProto(name=name, package=package, syntax="proto3")
+    f.options.go_package = "example.org/other"
+    m = f.message_type.add(name=message)
+    m.field.add(name="code", number=1, type=descriptor_pb2.FieldDescriptorProto.TYPE_INT32,
+                label=descriptor_pb2.FieldDescriptorProto.LABEL_OPTIONAL)
+    descriptor_pool.Default().AddSerializedFile(f.SerializeToString())
+"""
+
+
+def test_the_client_lives_beside_the_standard_protos_of_other_libraries(service):
+    # Both orders: the other library first, and the client first.
+    use = f"import granular_client as gc\nassert gc.Client({service!r}).health() == 'SERVING'\n"
+    for script in (_OTHER_PROTOS + use, use + _OTHER_PROTOS):
+        run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                             cwd=REPO / "clients" / "python", timeout=60)
+        assert run.returncode == 0, run.stderr

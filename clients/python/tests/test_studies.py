@@ -12,6 +12,9 @@ import pytest
 
 import granular_client as gc
 from conftest import cli, start_server, tiny_study
+from google.protobuf import json_format
+
+from granular_client import convert
 from granular_client._proto.granular.v1 import service_pb2, service_pb2_grpc
 
 
@@ -53,20 +56,18 @@ def test_study_and_runs_records(client, finished_study):
 
 
 def test_results_equal_the_clis(client, service, finished_study):
+    # The CLI prints the reply in protobuf's JSON form; read back into the message and
+    # converted the same way, every field of every result must be equal, bit for bit.
     study_id, _ = finished_study
     results = client.results(study_id)
-    from_cli = json.loads(cli(service, "results", study_id, "--json"))["results"]
-    assert len(results) == len(from_cli) == 2
-    for mine, theirs in zip(results, from_cli):
-        assert mine["run_id"] == theirs["runId"]
-        assert mine["shape_case"] == theirs["shapeCase"] == "A"
-        for name, camel in [("q_over_p", "qOverP"), ("solid_fraction", "solidFraction"),
-                            ("coordination", "coordination")]:
-            assert mine[name]["mean"] == theirs[camel]["mean"]
-            assert mine[name]["std"] == theirs[camel]["std"]
-        assert mine["rows"] == theirs["rows"]
-        assert isinstance(mine["details"], dict) and mine["details"] == json.loads(
-            theirs["detailsJson"])
+    from_cli = json.loads(cli(service, "results", study_id, "--json"))
+    assert len(results) == len(from_cli["results"]) == 2
+    reply = json_format.ParseDict(from_cli, service_pb2.GetResultsResponse())
+    assert results == [convert.to_dict(r) for r in reply.results]
+    first = results[0]
+    assert first["shape_case"] == "A" and first["rows"] > 0
+    assert isinstance(first["details"], dict) and isinstance(first["seed"], int)
+    assert set(first["q_over_p"]) == {"mean", "std"}
     assert client.pending(study_id) == []
 
 
@@ -75,11 +76,10 @@ def test_results_dataframe(client, finished_study):
     study_id, _ = finished_study
     frame = client.results_dataframe(study_id)
     assert isinstance(frame, pandas.DataFrame)
-    assert len(frame) == 2
-    results = client.results(study_id)
-    assert list(frame["size_span"]) == [0, 0.5]
-    assert list(frame["q_over_p_mean"]) == [r["q_over_p"]["mean"] for r in results]
-    assert list(frame["q_over_p_std"]) == [r["q_over_p"]["std"] for r in results]
+    rows = [convert.flatten_result(r) for r in client.results(study_id)]
+    assert frame.to_dict("records") == rows
+    assert {"q_over_p_mean", "q_over_p_std", "solid_fraction_mean", "size_span"} <= set(
+        frame.columns)
     assert "details" not in frame.columns
 
 
@@ -92,15 +92,22 @@ def test_series_equal_the_clis_csv(client, service, finished_study):
     assert all(len(v) == len(rows) for v in series.values())
     assert series["strain"] == sorted(series["strain"])
     assert series["strain"][-1] == pytest.approx(0.06, abs=1e-9)
-    for k in (0, len(rows) // 2, len(rows) - 1):
-        assert series["step"][k] == int(rows[k]["step"])
-        assert series["q_over_p"][k] == pytest.approx(float(rows[k]["q_over_p"]), rel=1e-12)
+    # Every column the CSV has, every row (the CSV's own names for three of them).
+    names = {"sigma_xx": "sxx", "sigma_yy": "syy", "sigma_xy": "sxy"}
+    compared = 0
+    for column in rows[0]:
+        mine = series[names.get(column, column)]
+        for k, row in enumerate(rows):
+            assert mine[k] == pytest.approx(float(row[column]), rel=1e-12, abs=1e-300), (
+                column, k)
+        compared += 1
+    assert compared >= 18
     # Small pages give the same rows.
     assert client.series(run["id"], page_size=3) == series
     pandas = pytest.importorskip("pandas")
     frame = client.series_dataframe(run["id"])
     assert isinstance(frame, pandas.DataFrame)
-    assert list(frame["strain"]) == series["strain"]
+    assert frame.to_dict("list") == series
 
 
 def test_frames_by_index_and_strain(client, finished_study):
@@ -114,9 +121,9 @@ def test_frames_by_index_and_strain(client, finished_study):
     assert first["frame_index"] == 0 and first["strain"] <= last["strain"]
     nearest = client.frame(run_id, strain=last["strain"] + 1.0)
     assert nearest["frame_index"] == count - 1
-    with pytest.raises(gc.GranularError) as e:
+    with pytest.raises(gc.InvalidArgument) as e:
         client.frame(run_id, index=count + 5)
-    assert str(count + 5) in e.value.message
+    assert e.value.field == "frame.index" and str(count + 5) in e.value.message
     with pytest.raises(gc.InvalidArgument) as e:
         client.frame(run_id, bins=1)
     assert e.value.field == "bins"
@@ -137,7 +144,7 @@ def test_picture_is_svg(client, finished_study, tmp_path):
 def test_a_bad_study_names_the_field(client):
     with pytest.raises(gc.InvalidArgument) as e:
         client.submit(tiny_study("bad span", sizeSpans=[0, 1.2]))
-    assert e.value.field is not None and "size_spans[1]" in e.value.field
+    assert e.value.field == "study.size_spans[1]"
     assert "1.2" in e.value.violations[0].description
     assert isinstance(e.value, ValueError)
     with pytest.raises(gc.InvalidArgument) as e:
@@ -155,9 +162,8 @@ def test_an_unknown_study_is_not_found(client):
     assert isinstance(e.value, LookupError)
     assert e.value.resource is not None
     assert "st-0123456789abcdef" in e.value.resource.name
-    with pytest.raises(gc.GranularError) as e:
+    with pytest.raises(gc.NotFound):
         list(client.events("st-0123456789abcdef"))
-    assert e.value.code.name in ("NOT_FOUND", "INVALID_ARGUMENT")
 
 
 def test_submit_is_idempotent_by_request_id(client, tmp_path):
