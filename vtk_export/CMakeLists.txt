@@ -6,5 +6,5 @@ add_library(granular_vtk_export STATIC
   vtk_xml.cpp
 )
 target_include_directories(granular_vtk_export PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granular_vtk_export PUBLIC granular_archive granular_analysis)
+target_link_libraries(granular_vtk_export PUBLIC granular_archive granular_analysis PRIVATE spdlog::spdlog)
 target_compile_options(granular_vtk_export PRIVATE ${GRANULAR_WARNINGS})

@@ -1,9 +1,11 @@
 #include "vtk_export/frame_vtk.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "geometry/period.hpp"
 
@@ -148,9 +150,22 @@ PolyData grain_centres(const Frame& f, const ContactNetwork& net, const FrameVtk
   return d;
 }
 
-PolyData contact_lines(const Frame& f, const FrameVtkOptions& o) {
+PolyData contact_lines(const Frame& f, const ContactNetwork& net, const FrameVtkOptions& o) {
   f.validate();
   o.validate();
+  // Per point, the activity of its pair: the points of a two-point contact share the pair's
+  // summed normal force, which can be above the threshold while one point's is not.
+  std::vector<std::uint8_t> pair_active(f.contacts.size(), 0);
+  for (const ContactPair& p : net.pairs) {
+    if (p.first < 0 || p.points < 1 ||
+        static_cast<std::size_t>(p.first) + static_cast<std::size_t>(p.points) > f.contacts.size())
+      throw std::invalid_argument("the contact network names contact points " +
+                                  std::to_string(p.first) + " to " +
+                                  std::to_string(p.first + p.points - 1) + ", the frame has " +
+                                  std::to_string(f.contacts.size()));
+    for (std::int32_t k = 0; k < p.points; ++k)
+      pair_active[static_cast<std::size_t>(p.first + k)] = p.active ? 1 : 0;
+  }
   const Period period = f.period();
   PolyData d;
   DataArray a = integer_array("a", ScalarType::Int32), b = integer_array("b", ScalarType::Int32);
@@ -162,7 +177,8 @@ PolyData contact_lines(const Frame& f, const FrameVtkOptions& o) {
   // fn on the lines' points too, so that a Tube filter can vary its radius by it directly
   // (each line has points of its own, so no value is shared between two contacts).
   DataArray point_fn = real_array("fn");
-  for (const FrameContact& c : f.contacts) {
+  for (std::size_t k = 0; k < f.contacts.size(); ++k) {
+    const FrameContact& c = f.contacts[k];
     const Vec2 from = centre_of(f, static_cast<std::size_t>(c.a));
     const Vec2 to = from + Vec2(period.min_image(c.branch.x()), c.branch.y());
     const std::int64_t first = d.add_point(from.x(), from.y());
@@ -171,7 +187,7 @@ PolyData contact_lines(const Frame& f, const FrameVtkOptions& o) {
     a.integers.push_back(c.a);
     b.integers.push_back(c.b);
     feature.integers.push_back(c.feature);
-    active.integers.push_back(c.fn > o.network.force_threshold ? 1 : 0);
+    active.integers.push_back(pair_active[k]);
     fn.reals.push_back(c.fn);
     ft.reals.push_back(c.ft);
     gap.reals.push_back(c.gap);

@@ -11,7 +11,10 @@
 //  - Contacts: one line per contact point, from centre(a) to centre(a) + branch. The branch is
 //    the minimum image (analysis/frame.hpp), so a contact across the periodic boundary is a
 //    short line leaving the cell; a wall contact ends at its contact point. The two points of a
-//    two-point contact are two lines over the same segment.
+//    two-point contact are two lines over the same segment, both `active` when their pair is
+//    (the analysis's active contact: the pair's summed normal force above the threshold).
+//    Glue bonds (a glued grain's virtual contact with its wall) have no line, though
+//    `active_contacts` counts them.
 //  - Walls: the bottom and top wall lines over the period, and the period's two vertical
 //    edges.
 //
@@ -51,7 +54,8 @@ PolyData grain_polygons(const Frame& frame, const ContactNetwork& network,
                         const FrameVtkOptions& options);
 PolyData grain_centres(const Frame& frame, const ContactNetwork& network,
                        const FrameVtkOptions& options);
-PolyData contact_lines(const Frame& frame, const FrameVtkOptions& options);
+PolyData contact_lines(const Frame& frame, const ContactNetwork& network,
+                       const FrameVtkOptions& options);
 PolyData wall_lines(const Frame& frame);
 
 }  // namespace granular::vtk

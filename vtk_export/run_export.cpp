@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <spdlog/spdlog.h>
+
 #include "analysis/contact_network.hpp"
 #include "archive/archive.hpp"
 
@@ -84,7 +86,15 @@ std::vector<std::size_t> parse_frame_selection(const std::string& spec, std::siz
     for (std::size_t f = a; f <= b; ++f)
       out.push_back(f);
   }
-  return out;
+  // A frame named twice ("every:2,last" when the last is even) would be two entries at one time.
+  std::vector<bool> seen(count, false);
+  std::vector<std::size_t> once;
+  for (std::size_t f : out) {
+    if (seen[f]) continue;
+    seen[f] = true;
+    once.push_back(f);
+  }
+  return once;
 }
 
 ExportReport export_run(const fs::path& archive_path, const fs::path& out_dir,
@@ -93,7 +103,23 @@ ExportReport export_run(const fs::path& archive_path, const fs::path& out_dir,
   const archive::Reader reader = archive::Reader::open(archive_path);
   const std::size_t count = reader.frame_count();
   if (count == 0) throw std::runtime_error(archive_path.string() + " holds no frame");
-  const std::vector<std::size_t> picked = parse_frame_selection(options.frames, count);
+  const std::vector<std::size_t> selected = parse_frame_selection(options.frames, count);
+  ExportReport report;
+  std::vector<std::size_t> picked;
+  for (std::size_t k : selected) {
+    if (!picked.empty() && reader.frame_step(k) == reader.frame_step(picked.back())) {
+      report.skipped.push_back(k);
+      continue;
+    }
+    picked.push_back(k);
+  }
+  if (!report.skipped.empty()) {
+    std::string which;
+    for (std::size_t k : report.skipped)
+      which += (which.empty() ? "" : ", ") + std::to_string(k);
+    spdlog::warn("export: {} frame(s) left out ({}): each at the same step as the frame before it",
+                 report.skipped.size(), which);
+  }
 
   FrameVtkOptions fo;
   fo.arc_segments = options.arc_segments;
@@ -108,9 +134,17 @@ ExportReport export_run(const fs::path& archive_path, const fs::path& out_dir,
     throw std::runtime_error("cannot create " + (out_dir / "frames").string() + ": " +
                              ec.message());
 
-  ExportReport report;
   report.run_pvd = out_dir / "run.pvd";
   const char* kinds[] = {"grains", "centres", "contacts", "walls"};
+  // An earlier export's indexes would name files this one overwrites or never writes: gone
+  // before the first frame, so a failure midway leaves no index at all.
+  std::vector<fs::path> indexes = {report.run_pvd};
+  for (const char* kind : kinds)
+    indexes.push_back(out_dir / (std::string(kind) + ".pvd"));
+  for (const fs::path& index : indexes) {
+    fs::remove(index, ec);
+    if (ec) throw std::runtime_error("cannot remove " + index.string() + ": " + ec.message());
+  }
   std::vector<TimeStep> run_steps, kind_steps[4];
   ContactNetwork network;
   bool classes_set = false;
@@ -127,7 +161,7 @@ ExportReport export_run(const fs::path& archive_path, const fs::path& out_dir,
     }
     build_contact_network(frame, fo.network, network);
     const PolyData data[] = {grain_polygons(frame, network, fo), grain_centres(frame, network, fo),
-                             contact_lines(frame, fo), wall_lines(frame)};
+                             contact_lines(frame, network, fo), wall_lines(frame)};
     ExportedFrame e;
     e.index = k;
     e.step = frame.step;

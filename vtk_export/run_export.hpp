@@ -4,7 +4,9 @@
 // centres, contacts, walls); OUT/grains.pvd, centres.pvd, contacts.pvd and walls.pvd index
 // each kind alone, for a pipeline on one of them (a Tube filter on the contacts). NNNNNN is
 // the frame's index in the archive. The time value of a frame is its shear strain (or its time,
-// TimeAxis::Time).
+// TimeAxis::Time). A frame at the same step as the frame exported before it is left out (an
+// archive written before the writers kept one frame per step can hold the compressed sample
+// twice), so that no index has two entries at one time.
 #pragma once
 
 #include <cstddef>
@@ -21,10 +23,10 @@ namespace granular::vtk {
 
 enum class TimeAxis { Strain, Time };
 
-// The frames named by `spec`, in the order named, of an archive of `count` frames: "all", or a
-// comma-separated list of indices (0-based), ranges "A-B" (both included), "last" (the last
-// frame) and "every:K" (every K-th frame from the first, and the last). Throws
-// std::invalid_argument naming the bad item and the archive's range.
+// The frames named by `spec`, in the order named, each once (where first named), of an archive
+// of `count` frames: "all", or a comma-separated list of indices (0-based), ranges "A-B" (both
+// included), "last" (the last frame) and "every:K" (every K-th frame from the first, and the
+// last). Throws std::invalid_argument naming the bad item and the archive's range.
 std::vector<std::size_t> parse_frame_selection(const std::string& spec, std::size_t count);
 
 struct ExportOptions {
@@ -48,6 +50,8 @@ struct ExportedFrame {
 struct ExportReport {
   std::filesystem::path run_pvd;  // OUT/run.pvd
   std::vector<ExportedFrame> frames;
+  // Selected frames left out: at the same step as the frame exported before them.
+  std::vector<std::size_t> skipped;
   std::uintmax_t bytes = 0;  // every file written
 };
 
@@ -56,9 +60,12 @@ using ExportProgress =
     std::function<void(const ExportedFrame& frame, std::size_t done, std::size_t total)>;
 
 // Writes the selected frames of the archive at `archive_path` into `out_dir` (created if
-// missing). Throws std::invalid_argument for a bad option or frame selection and
-// std::runtime_error (archive::ArchiveError for the archive) naming the file for a missing or
-// unreadable archive, an archive without frames, or a file that cannot be written.
+// missing). The indexes of an earlier export into `out_dir` are removed before the first frame
+// is written and the new ones written after the last, so an export that fails midway leaves no
+// index, and the new indexes name only this export's files. Throws std::invalid_argument for a bad
+// option or frame selection and std::runtime_error (archive::ArchiveError for the archive) naming
+// the file for a missing or unreadable archive, an archive without frames, or a file that cannot be
+// written.
 ExportReport export_run(const std::filesystem::path& archive_path,
                         const std::filesystem::path& out_dir, const ExportOptions& options,
                         const ExportProgress& progress = {});

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace granular::vtk {
 
@@ -146,13 +147,30 @@ void check_array(const DataArray& a, std::size_t tuples, const std::string& wher
                                 std::to_string(a.components));
 }
 
+// Through a temporary name and a rename: an index is never seen half written, and a file
+// that could not be written leaves nothing under its own name.
 template <class F>
 void write_file(const std::filesystem::path& path, F&& write) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-  write(out);
-  out.flush();
-  if (!out) throw std::runtime_error("write failed: " + path.string());
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+    write(out);
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ignored;
+      std::filesystem::remove(tmp, ignored);
+      throw std::runtime_error("write failed: " + path.string());
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
+  }
 }
 
 constexpr const char* kByteOrder =
@@ -238,7 +256,7 @@ void PolyData::validate() const {
   for (const DataArray& a : cell_data)
     check_array(a, cell_count(), "cell data");
   for (const DataArray& a : field_data)
-    check_array(a, a.tuples(), "field data");
+    check_array(a, 1, "field data");
 }
 
 void write_polydata(std::ostream& out, const PolyData& data, Encoding encoding) {

@@ -6,8 +6,8 @@
 // the end of the file, each array a UInt64 byte count then its bytes in the host's byte order,
 // which the file's byte_order names) or as ASCII inside the XML. Binary is the default: a frame
 // of 10 000 grains stays a few MiB and is written without formatting a number; ASCII is for
-// reading a small file by eye. Doubles in ASCII carry 17 significant digits, so both forms
-// round-trip every value exactly.
+// reading a small file by eye. Values in ASCII are in the shortest form that reads back as the
+// same value (std::to_chars), so both forms round-trip every value exactly.
 #pragma once
 
 #include <cstdint>
@@ -65,14 +65,16 @@ struct PolyData {
   std::size_t cell_count() const { return verts.size() + lines.size() + polys.size(); }
   std::int64_t add_point(double x, double y, double z = 0.0);
   // Throws std::invalid_argument naming the first array whose length does not match its
-  // points, cells or (field data) one tuple, or a cell that names a point that is not there.
+  // points, cells or (field data, one value of the dataset each) one tuple, or a cell that
+  // names a point that is not there.
   void validate() const;
 };
 
 // Writes `data` as a .vtp file. Throws std::invalid_argument for data validate() refuses.
 void write_polydata(std::ostream& out, const PolyData& data, Encoding encoding);
 // The same into `path`, replacing it; throws std::runtime_error naming the path when it
-// cannot be written.
+// cannot be written. Every file here is written under a temporary name and renamed into
+// place, so a reader never finds half of one.
 void write_polydata(const std::filesystem::path& path, const PolyData& data, Encoding encoding);
 
 // A multiblock file (.vtm) of named .vtp files, their paths relative to the .vtm's folder.

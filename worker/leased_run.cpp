@@ -122,11 +122,19 @@ class Reporter {
         while (!uploads.empty()) {
           const auto& [kind, path] = uploads.front();
           if (!fs::exists(path)) {
-            // Nothing can send a file that is gone; retrying it would fail forever.
-            spdlog::error("run {}: its {} {} is gone from disk (dropped)", run_id_, kind,
-                          path.string());
-            uploads.erase(uploads.begin());
-            continue;
+            // Nothing can send a file that is gone; retrying it would fail forever. The rest of
+            // the set goes too: the archive and the checkpoint are a pair, and a checkpoint sent
+            // without its archive would leave the server a checkpoint newer than its archive.
+            std::string dropped;
+            for (const auto& [other_kind, other_path] : uploads) {
+              dropped += (dropped.empty() ? "" : ", ") + other_kind + " " + other_path.string();
+              std::error_code ignored;
+              fs::remove(other_path, ignored);
+            }
+            spdlog::error("run {}: its {} {} is gone from disk; dropped its set ({})", run_id_,
+                          kind, path.string(), dropped);
+            uploads.clear();
+            break;
           }
           try {
             if (!cancelled_) link_.upload(run_id_, kind, path);
@@ -279,9 +287,14 @@ class LeasedRun final : public RunSink {
       return nullptr;
     }
     const std::int64_t step = run->world().stats().steps;
+    // The checkpoint holds this state already: a stop before the first step must not write it
+    // again (its frame would be a second one at this step).
+    last_checkpoint_step_ = step;
     if (link_.download(a_.run_id(), "archive", arc)) {
       archive_.emplace(archive::Writer::open_append(arc));
       archive_->truncate_after(step);
+      // The frame at the checkpoint's step was written before the archive was sent.
+      last_frame_step_ = step;
     } else {
       spdlog::warn("run {}: no archive beside the checkpoint; frames before strain {:.3f} are lost",
                    a_.run_id(), run->strain());
@@ -302,7 +315,9 @@ class LeasedRun final : public RunSink {
   }
   void on_compressed(SimpleShear& run, const CompressionReport&) override {
     archive_.emplace(archive::Writer::create(dir_ / "archive.h5", header_of(a_, params_)));
-    archive_->append_frame(capture_frame(run));
+    // The compressed sample's frame, whatever phase start_shear() left the run in (a run that
+    // fails its first row is Failed, and its failure frame is this one).
+    append_frame(run);
     checkpoint(run);
   }
   void on_shear_start(const SimpleShear& run) override {
@@ -353,7 +368,7 @@ class LeasedRun final : public RunSink {
   // server, then the run is failed for good (another attempt would fail the same way).
   void on_failed(SimpleShear& run, const HealthIssue& failure,
                  const nlohmann::json& details) override {
-    archive_->append_frame(capture_frame(run));
+    append_frame(run);
     archive_->write_results(run.steady_state(), run.compression(), details.dump());
     archive_->finish();
     archive_.reset();
@@ -373,7 +388,7 @@ class LeasedRun final : public RunSink {
   }
 
   void on_finished(SimpleShear& run, const nlohmann::json& details) override {
-    archive_->append_frame(capture_frame(run));
+    append_frame(run);
     archive_->write_results(run.steady_state(), run.compression(), details.dump());
     archive_->finish();
     archive_.reset();
@@ -416,7 +431,7 @@ class LeasedRun final : public RunSink {
       if (!out) throw std::runtime_error("cannot write " + (dir_ / "checkpoint.tmp").string());
     }
     fs::rename(dir_ / "checkpoint.tmp", chk);
-    if (run.phase() == ShearPhase::Shearing) archive_->append_frame(capture_frame(run));
+    if (run.phase() == ShearPhase::Shearing) append_frame(run);
     archive_.reset();  // closed, so the copy is a complete HDF5 file
     const std::string tag = std::to_string(step);
     const fs::path up_arc = dir_ / ("upload-" + tag + ".h5"), up_chk = dir_ / ("upload-" + tag);
@@ -424,6 +439,15 @@ class LeasedRun final : public RunSink {
     fs::copy_file(chk, up_chk, fs::copy_options::overwrite_existing);
     archive_.emplace(archive::Writer::open_append(arc));
     reporter_.queue_uploads({{"archive", up_arc}, {"checkpoint", up_chk}});
+  }
+
+  // One frame per step: the compression's end, a checkpoint and a stop can all fall on the
+  // same step, and two frames at one step would be two entries at one time for a reader.
+  void append_frame(const SimpleShear& run) {
+    const std::int64_t step = run.world().stats().steps;
+    if (step == last_frame_step_) return;
+    archive_->append_frame(capture_frame(run));
+    last_frame_step_ = step;
   }
 
   ServerLink& link_;
@@ -438,6 +462,7 @@ class LeasedRun final : public RunSink {
   Clock::time_point shear_start_;
   std::int64_t first_step_ = 0;
   std::int64_t last_checkpoint_step_ = -1;
+  std::int64_t last_frame_step_ = -1;
   RunOutcome outcome_ = RunOutcome::Stopped;
 };
 

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -115,12 +116,36 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+// The current time as YYYYmmddTHHMMSS (UTC), for the names of files moved aside.
+std::string stamp_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%S", &utc);
+  return buf;
+}
+
+// An archive that cannot be continued: the run stops here, and nothing is replaced, so that
+// the frames already computed can still be saved.
+[[noreturn]] void refuse_archive(const fs::path& path, const std::string& why) {
+  throw std::runtime_error("archive " + path.string() + ": " + why +
+                           "; the run cannot continue it (move it aside to start the run again "
+                           "without its frames)");
+}
+
 // A standalone run's output: files in the output folder. NAME.checkpoint while it runs (it
 // resumes from there), NAME.csv with the series so far, and at the end NAME.json (the
 // summary) and NAME.final (the final state, for `granular-worker analyze`). With an archive
 // header (--archive), NAME.h5 too: the HDF5 archive a served run leaves (docs/archive.md),
 // with the same frames (the compressed sample, every checkpoint, the end), for
 // `granular-worker analyze` and `export`.
+//
+// NAME.h5 is open for writing while the run goes on, and a file killed while open can be one
+// HDF5 cannot read again. So at every checkpoint the archive, its frame at that step appended,
+// is closed and copied to NAME.checkpoint.h5 (through a temporary name) before the checkpoint
+// is written, and a resumed run starts from that copy: the pair on disk is always a checkpoint
+// and a complete archive that reaches it (one that reaches further is cut back to it).
 class FileSink final : public RunSink {
  public:
   FileSink(const fs::path& dir, const std::string& name, std::string label,
@@ -130,29 +155,39 @@ class FileSink final : public RunSink {
         done_(dir / (name + ".json")),
         final_(dir / (name + ".final")),
         archive_path_(dir / (name + ".h5")),
+        kept_archive_(dir / (name + ".checkpoint.h5")),
         header_(std::move(header)),
         label_(label),
         progress_(std::move(label)) {}
 
   std::unique_ptr<SimpleShear> resume(const RunParams& params) override {
-    std::ifstream c(checkpoint_, std::ios::binary);
-    if (!c) return nullptr;
-    try {
-      auto run = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(c, params));
-      spdlog::info("{}: resuming from {}", label_, checkpoint_.string());
-      if (header_) resume_archive(*run);
-      return run;
-    } catch (const std::exception& e) {
-      spdlog::warn("{}: ignoring checkpoint {} ({})", label_, checkpoint_.string(), e.what());
-      return nullptr;
+    std::unique_ptr<SimpleShear> run;
+    {
+      std::ifstream c(checkpoint_, std::ios::binary);
+      if (!c) return nullptr;
+      try {
+        run = std::make_unique<SimpleShear>(SimpleShear::load_checkpoint(c, params));
+      } catch (const std::exception& e) {
+        spdlog::warn("{}: ignoring checkpoint {} ({})", label_, checkpoint_.string(), e.what());
+        return nullptr;
+      }
     }
+    spdlog::info("{}: resuming from {}", label_, checkpoint_.string());
+    // Outside the catch above: an archive that cannot be continued is not a bad checkpoint,
+    // and starting afresh would throw the shear done so far away.
+    if (header_) resume_archive(*run);
+    last_checkpoint_step_ = run->world().stats().steps;
+    return run;
   }
   void on_compressed(SimpleShear& run, const CompressionReport&) override {
     if (header_) {
+      set_aside(archive_path_);
+      set_aside(kept_archive_);
       archive_.emplace(archive::Writer::create(archive_path_, *header_));
-      archive_->append_frame(capture_frame(run));
+      // Whatever phase start_shear() left the run in: a run failing its first row fails here.
+      append_frame(run);
     }
-    save(run);
+    keep(run);
   }
   void on_shear_start(const SimpleShear& run) override {
     progress_.begin(run.world().stats().steps);
@@ -161,12 +196,7 @@ class FileSink final : public RunSink {
     if (archive_) archive_->append_series(row);
     progress_.update(run, row);
   }
-  void on_checkpoint(SimpleShear& run) override {
-    save(run);
-    write_csv(csv_, run);
-    // At the checkpoint's step: a resumed run keeps this frame (truncate_after).
-    if (archive_ && run.phase() == ShearPhase::Shearing) archive_->append_frame(capture_frame(run));
-  }
+  void on_checkpoint(SimpleShear& run) override { keep(run); }
   bool should_stop() const override { return g_stop.load(); }
   void on_stopped(SimpleShear& run) override {
     progress_.end();
@@ -174,7 +204,7 @@ class FileSink final : public RunSink {
       spdlog::warn("{}: stopped during the compression; the same command starts it again", label_);
       return;
     }
-    on_checkpoint(run);
+    keep(run);
     spdlog::warn("{}: stopped at strain {:.3f}; run the same command again to resume", label_,
                  run.strain());
   }
@@ -190,27 +220,96 @@ class FileSink final : public RunSink {
   const json& result() const { return result_; }
 
  private:
-  // The archive beside the checkpoint, cut back to it; a new one with the series so far when
-  // there is none or it cannot be opened (the frames before the checkpoint are then lost).
+  // The archive as it stood at the checkpoint: restored from its copy, checked to be this
+  // run's and to reach the checkpoint, cut back to it. Throws naming the file when it cannot
+  // be; a run resumed without any archive (one that ran without --archive so far) starts a
+  // new one with the series so far.
   void resume_archive(const SimpleShear& run) {
     const std::int64_t step = run.world().stats().steps;
-    if (fs::exists(archive_path_)) {
-      try {
-        archive_.emplace(archive::Writer::open_append(archive_path_));
-        archive_->truncate_after(step);
-        return;
-      } catch (const std::exception& e) {
-        archive_.reset();
-        spdlog::warn("{}: cannot continue {} ({}); starting it again", label_,
-                     archive_path_.string(), e.what());
-      }
+    // A copy is written before every checkpoint, so a checkpoint without one comes from a run
+    // that had no archive, or from a version that continued NAME.h5 itself.
+    const fs::path source = fs::exists(kept_archive_) ? kept_archive_ : archive_path_;
+    if (!fs::exists(source)) {
+      spdlog::warn(
+          "{}: no archive beside {}; {} starts with the series so far, without the "
+          "frames before strain {:.3f}",
+          label_, checkpoint_.string(), archive_path_.string(), run.strain());
+      archive_.emplace(archive::Writer::create(archive_path_, *header_));
+      for (const SeriesRow& r : run.series())
+        archive_->append_series(r);
+      append_frame(run);
+      copy_archive();
+      return;
     }
-    archive_.emplace(archive::Writer::create(archive_path_, *header_));
-    for (const SeriesRow& r : run.series())
-      archive_->append_series(r);
+    try {
+      const archive::Reader reader = archive::Reader::open(source);
+      if (reader.header().params_hash != header_->params_hash)
+        refuse_archive(source, "it is of the run with parameters hash " +
+                                   reader.header().params_hash + ", this run's is " +
+                                   header_->params_hash);
+      const std::int64_t last =
+          reader.frame_count() > 0 ? reader.frame_step(reader.frame_count() - 1) : -1;
+      if (last < step)
+        refuse_archive(source, "its last frame is at step " + std::to_string(last) +
+                                   ", before the checkpoint's step " + std::to_string(step) + " (" +
+                                   checkpoint_.string() + ")");
+    } catch (const archive::ArchiveError& e) {
+      refuse_archive(source, e.what());
+    }
+    try {
+      if (source != archive_path_) {
+        const fs::path tmp = archive_path_.string() + ".tmp";
+        fs::copy_file(source, tmp, fs::copy_options::overwrite_existing);
+        fs::rename(tmp, archive_path_);
+      }
+      archive_.emplace(archive::Writer::open_append(archive_path_));
+      archive_->truncate_after(step);
+    } catch (const std::exception& e) {
+      archive_.reset();
+      refuse_archive(archive_path_,
+                     std::string("cannot continue it from ") + source.string() + ": " + e.what());
+    }
+    last_frame_step_ = step;
   }
-  void save(const SimpleShear& run) {
+  // An archive found where a new one is to be written is renamed, never replaced: it may hold
+  // the only copy of frames computed earlier.
+  void set_aside(const fs::path& path) {
+    if (!fs::exists(path)) return;
+    const fs::path aside = path.string() + ".broken-" + stamp_now();
+    fs::rename(path, aside);
+    spdlog::warn("{}: {} was moved aside to {}; the run starts a new archive", label_,
+                 path.string(), aside.string());
+  }
+  // One frame per step: the compression's end, a checkpoint and a stop can fall on one step.
+  void append_frame(const SimpleShear& run) {
+    const std::int64_t step = run.world().stats().steps;
+    if (step == last_frame_step_) return;
+    archive_->append_frame(capture_frame(run));
+    last_frame_step_ = step;
+  }
+  // The archive closed (a complete HDF5 file), copied beside the checkpoint under a temporary
+  // name then renamed into place, and opened again to go on.
+  void copy_archive() {
+    archive_.reset();
+    const fs::path tmp = kept_archive_.string() + ".tmp";
+    fs::copy_file(archive_path_, tmp, fs::copy_options::overwrite_existing);
+    fs::rename(tmp, kept_archive_);
+    archive_.emplace(archive::Writer::open_append(archive_path_));
+  }
+  // A checkpoint: the archive's frame and its copy first, so that the checkpoint on disk never
+  // is newer than the copy (a copy newer than the checkpoint is cut back on resume).
+  void keep(const SimpleShear& run) {
+    const std::int64_t step = run.world().stats().steps;
+    // A stop right after a checkpoint (or a compression, or a resume) finds the run where that
+    // one left it: its files hold this state already.
+    if (step == last_checkpoint_step_) return;
+    if (archive_) {
+      if (run.phase() == ShearPhase::Shearing) append_frame(run);
+      copy_archive();
+    }
     write_atomically(checkpoint_, [&](std::ostream& o) { run.save_checkpoint(o); });
+    write_csv(csv_, run);
+    last_checkpoint_step_ = step;
   }
   void finish(const SimpleShear& run, const nlohmann::json& summary, const char* state,
               const std::string& error) {
@@ -222,7 +321,7 @@ class FileSink final : public RunSink {
     result_["series_csv"] = csv_.string();
     if (archive_) {
       result_["archive"] = archive_path_.string();
-      archive_->append_frame(capture_frame(run));
+      append_frame(run);
       archive_->write_results(run.steady_state(), run.compression(), result_.dump());
       archive_->finish();
       archive_.reset();
@@ -231,13 +330,16 @@ class FileSink final : public RunSink {
     // The final state, for `granular-worker analyze`; never resumed from.
     write_atomically(final_, [&](std::ostream& o) { run.save_checkpoint(o); });
     fs::remove(checkpoint_);
+    // NAME.h5 is finished; its copy served only a resume.
+    fs::remove(kept_archive_);
   }
-  const fs::path csv_, checkpoint_, done_, final_, archive_path_;
+  const fs::path csv_, checkpoint_, done_, final_, archive_path_, kept_archive_;
   const std::optional<archive::ArchiveHeader> header_;
   std::optional<archive::Writer> archive_;
   const std::string label_;
   Progress progress_;
   json result_;
+  std::int64_t last_checkpoint_step_ = -1, last_frame_step_ = -1;
 };
 
 int run_study(const RunArgs& a) {

@@ -69,8 +69,9 @@ int serve(const ServeArgs& args) {
   const std::string id = args.id.empty() ? default_worker_id() : args.id;
   const fs::path work = args.work.empty() ? fs::temp_directory_path() / ("granular-worker-" + id)
                                           : fs::path(args.work);
-  fs::create_directories(work);
 
+  // The address and the security files first: a worker refused for a bad one leaves no folder
+  // behind.
   access::ClientSecurity security;
   std::string server;
   try {
@@ -78,6 +79,12 @@ int serve(const ServeArgs& args) {
     security = access::client_security(args.token_file, args.tls_ca);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
+    return 2;
+  }
+  std::error_code made;
+  fs::create_directories(work, made);
+  if (made) {
+    spdlog::error("cannot create the work folder {}: {}", work.string(), made.message());
     return 2;
   }
   ServerLink link(server, id, g_stop, security);

@@ -47,6 +47,8 @@ trap 'stopping=yes; [ -n "$pid" ] && kill -TERM "$pid" 2>/dev/null || true' TERM
   --work "$work" \
   --exit-when-idle "${GRANULAR_IDLE_SECONDS:-600}" &
 pid=$!
+# A TERM trapped after the check above but before pid was set had no worker to pass on to.
+if [ "$stopping" = yes ]; then kill -TERM "$pid" 2>/dev/null || true; fi
 # A trapped signal ends `wait` early (status above 128): wait again until the worker has
 # checkpointed, handed its runs back and exited.
 status=0
@@ -55,8 +57,9 @@ while :; do
   [ -e "/proc/$pid" ] || break
 done
 # A worker that stopped because it was asked to (status 130) has handed its runs back: that is
-# this job's normal end, not a failure.
-if [ "$stopping" = yes ] && [ "$status" -eq 130 ]; then
+# this job's normal end, not a failure. One killed by the TERM before it set its handler (status
+# 143) had leased nothing yet.
+if [ "$stopping" = yes ] && { [ "$status" -eq 130 ] || [ "$status" -eq 143 ]; }; then
   echo "granular-worker stopped on SIGTERM; its runs went back to the queue"
   exit 0
 fi

@@ -109,7 +109,9 @@ if [ -s "$key" ]; then
   say "munge key $key already there"
 else
   install -d -o munge -g munge -m 0700 /etc/munge
-  dd if=/dev/urandom of="$key" bs=1024 count=1 status=none
+  # Created unreadable to others: under the default umask it would be world-readable until the
+  # chmod below.
+  (umask 077 && dd if=/dev/urandom of="$key" bs=1024 count=1 status=none)
   say "made a munge key in $key"
 fi
 chown munge:munge "$key"
@@ -229,14 +231,25 @@ else
   say "started slurmd ($(cat "$slurmd_pid"), log $log_dir/slurmd.log)"
 fi
 
+# Whether a node state of sinfo's %T can take a job. A flag after the state that says the node
+# is not responding (*), powered off (~), powering up (#) or powering down (%) means it cannot:
+# "idle*" is a node whose slurmd is gone.
+usable_state() {
+  case "$1" in
+    *'*'* | *'~'* | *'#'* | *'%'*) return 1 ;;
+    idle* | mixed* | allocated* | completing*) return 0 ;;
+  esac
+  return 1
+}
+
 # The node registers with the controller within a few seconds. One left drained or down from an
 # earlier configuration (say, more memory than it has now) is resumed once.
 state=""
 resumed=no
 for _ in $(seq 60); do
   state=$(timeout 15 sinfo -h -n "$host" -o %T 2>/dev/null | head -1 || true)
+  usable_state "$state" && break
   case "$state" in
-    idle*|mixed*|allocated*|completing*) break ;;
     drain*|down*)
       if [ "$resumed" = no ]; then
         say "node $host is $state: resuming it"
@@ -246,8 +259,9 @@ for _ in $(seq 60); do
   esac
   sleep 1
 done
-case "$state" in
-  idle*|mixed*|allocated*|completing*) say "node $host is $state" ;;
-  *) die "node $host is '${state:-not answering}' after 60 s: see $log_dir/slurmd.log and $log_dir/slurmctld.log" ;;
-esac
+if usable_state "$state"; then
+  say "node $host is $state"
+else
+  die "node $host is '${state:-not answering}' after 60 s: see $log_dir/slurmd.log and $log_dir/slurmctld.log"
+fi
 sinfo

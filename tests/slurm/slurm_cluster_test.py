@@ -74,8 +74,11 @@ def run(args, timeout=60, check_rc=True):
     return p.stdout
 
 
-def eventually(what, predicate, timeout, period=0.5):
-    """Polls until predicate() returns a true value, which it returns; fails after timeout."""
+def eventually(what, predicate, timeout, period=0.5, deadline=True):
+    """Polls until predicate() returns a true value, which it returns; fails after timeout.
+
+    deadline=False: the test's own DEADLINE_SECONDS does not cut the wait short (the clean-up's
+    waits for its cancelled jobs, which come after the deadline when the test failed on it)."""
     limit = time.monotonic() + timeout
     while True:
         value = predicate()
@@ -83,7 +86,7 @@ def eventually(what, predicate, timeout, period=0.5):
             return value
         if time.monotonic() > limit:
             raise Failure(f"timed out after {timeout} s waiting for {what}")
-        if time.monotonic() - started > DEADLINE_SECONDS:
+        if deadline and time.monotonic() - started > DEADLINE_SECONDS:
             raise Failure(f"the test ran past {DEADLINE_SECONDS} s waiting for {what}")
         time.sleep(period)
 
@@ -94,6 +97,21 @@ def read(path):
             return f.read()
     except FileNotFoundError:
         return ""
+
+
+# Flags sinfo appends to a node state (%T) that say the node cannot take a job now: not
+# responding (*), powered off (~), powering up (#), powering down (%). A node "idle*" is one whose
+# slurmd is gone: a job sent there would never start.
+UNUSABLE_FLAGS = set("*~#%")
+STATE_FLAGS = "*~#!%$@^-"
+
+
+def usable_state(state):
+    """Whether a node in sinfo's state `state` (such as idle, mixed+cloud, idle*) can run a job."""
+    for part in state.split("+"):
+        if UNUSABLE_FLAGS & set(part[len(part.rstrip(STATE_FLAGS)):]):
+            return False
+    return state.split("+")[0].rstrip(STATE_FLAGS) in ("idle", "mixed", "allocated", "completing")
 
 
 def cluster_answers():
@@ -107,7 +125,7 @@ def cluster_answers():
     if p.returncode != 0:
         return None
     for state in p.stdout.split():
-        if state.rstrip("*~#!%$@^-").split("+")[0] in ("idle", "mixed", "allocated", "completing"):
+        if usable_state(state):
             return state
     return None
 
@@ -301,7 +319,7 @@ class Test:
         # A cancelled worker may still be writing its log for up to Slurm's KillWait.
         for job in self.jobs:
             try:
-                eventually(f"job {job} gone", lambda: not self.tasks(job), 40)
+                eventually(f"job {job} gone", lambda: not self.tasks(job), 40, deadline=False)
             except Failure as e:
                 log(str(e))
         if failed:

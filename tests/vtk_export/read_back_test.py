@@ -18,9 +18,11 @@ import json
 import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 
 SKIP = 77
@@ -75,6 +77,60 @@ def read_vtp(path):
     return r.GetOutput()
 
 
+def frame_steps(archive, out):
+    return [int(v) for v in h5dump(archive, "/particles/grains/box/edges/step", out)]
+
+
+def check_stopped_and_resumed(worker, study, work):
+    """`run --archive` stopped in its shear and run again: the archive keeps one frame per step
+    and its copy beside the checkpoint goes at the end; a copy that cannot be read fails the run
+    naming it, with the checkpoint and the archive left as they were."""
+    out = os.path.join(work, "resumed")
+    first = subprocess.Popen([worker, "run", study, "--out", out, "--archive"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    csv = glob.glob(os.path.join(out, "*.csv"))
+    while first.poll() is None and not csv:  # written at the end of the compression
+        csv = glob.glob(os.path.join(out, "*.csv"))
+        time.sleep(0.01)
+    first.send_signal(signal.SIGINT)
+    _, err = first.communicate(timeout=60)
+    if first.returncode == 0:
+        print("note: the run ended before it could be stopped; its resume is not checked")
+        return
+    check(first.returncode == 130, f"a stopped run exits 130, got {first.returncode}: {err[-2000:]}")
+    name = os.path.basename(csv[0])[:-len(".csv")]
+    kept = os.path.join(out, name + ".checkpoint.h5")
+    check(os.path.exists(kept), "the archive's copy lies beside the checkpoint")
+
+    # A copy HDF5 cannot read: refused, naming it, and nothing replaced.
+    broken = os.path.join(work, "broken")
+    shutil.copytree(out, broken)
+    with open(os.path.join(broken, name + ".checkpoint.h5"), "wb") as f:
+        f.write(b"not HDF5")
+    with open(os.path.join(broken, name + ".h5"), "rb") as f:
+        archive_before = f.read()
+    r = subprocess.run([worker, "run", study, "--out", broken, "--archive"], capture_output=True,
+                       text=True, timeout=120)
+    check(r.returncode == 1, f"a run whose archive cannot be continued exits 1, got {r.returncode}")
+    check(os.path.join(broken, name + ".checkpoint.h5") in r.stderr,
+          f"the refusal names the copy: {r.stderr[-2000:]}")
+    check("ignoring checkpoint" not in r.stderr, "an archive failure is not a bad checkpoint")
+    check(os.path.exists(os.path.join(broken, name + ".checkpoint")), "the checkpoint is kept")
+    with open(os.path.join(broken, name + ".h5"), "rb") as f:
+        check(f.read() == archive_before, "the archive is left as it was")
+
+    r = subprocess.run([worker, "run", study, "--out", out, "--archive"], capture_output=True,
+                       text=True, timeout=120)
+    check(r.returncode == 0, f"the resumed run succeeds: {r.stderr[-2000:]}")
+    check("resuming from" in r.stderr, "the second command resumes the run")
+    check(not os.path.exists(kept), "the archive's copy is gone once the run is finished")
+    dump = os.path.join(work, "resumed-dump")
+    os.makedirs(dump, exist_ok=True)
+    steps = frame_steps(os.path.join(out, name + ".h5"), dump)
+    check(all(b > a for a, b in zip(steps, steps[1:])),
+          f"the resumed archive's frame steps increase: {steps}")
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--worker", required=True, help="the granular-worker program")
@@ -125,6 +181,9 @@ def main():
         }.items()}
         n = len(d["diameter"])
         frames = len(d["strain"])
+        steps = frame_steps(archive, dump)
+        check(all(b > a for a, b in zip(steps, steps[1:])),
+              f"one frame per step, the compressed sample once: {steps}")
         check(frames >= 3, f"the run left {frames} frames, at least 3 expected")
         check(len(report["frames"]) == frames, "the export names every frame")
         check(len(analysis) == frames, "analyze reads every frame")
@@ -225,6 +284,8 @@ def main():
         binary = read_vtp(os.path.join(vtk_dir, "frames", f"{frames - 1:06d}_contacts.vtp"))
         for name in ("fn", "ft", "gap", "normal", "a", "b"):
             check(array(text, name)[0] == array(binary, name)[0], f"ascii and binary {name}")
+
+        check_stopped_and_resumed(a.worker, a.study, work)
 
         print(f"{frames} frames of {n} grains, {int(d['offset'][-1])} contacts, {crossing} "
               f"across the period: {len(failures)} failures")

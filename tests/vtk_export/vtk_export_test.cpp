@@ -301,7 +301,9 @@ FrameVtkOptions options_for(const Frame& f) {
 
 TEST(VtkExport, AContactAcrossThePeriodIsShort) {
   const Frame f = seam_frame();
-  const PolyData d = contact_lines(f, options_for(f));
+  ContactNetwork net;
+  build_contact_network(f, {}, net);
+  const PolyData d = contact_lines(f, net, options_for(f));
   ASSERT_EQ(d.lines.size(), 2u);
   const auto point = [&](std::size_t p) { return Vec2(d.points[3 * p], d.points[3 * p + 1]); };
   // From centre(a) out of the cell to the image of b, 0.8 long, not 9.2.
@@ -357,6 +359,9 @@ TEST(VtkExport, FrameSelection) {
   EXPECT_EQ(parse_frame_selection("0, 2-4,last", 8), (std::vector<std::size_t>{0, 2, 3, 4, 7}));
   EXPECT_EQ(parse_frame_selection("every:3", 8), (std::vector<std::size_t>{0, 3, 6, 7}));
   EXPECT_EQ(parse_frame_selection("every:2", 5), (std::vector<std::size_t>{0, 2, 4}));
+  // A frame named twice is exported once, where it was first named.
+  EXPECT_EQ(parse_frame_selection("every:2,last", 5), (std::vector<std::size_t>{0, 2, 4}));
+  EXPECT_EQ(parse_frame_selection("3,0-3,1", 5), (std::vector<std::size_t>{3, 0, 1, 2}));
   const auto message = [](const std::string& spec) {
     try {
       parse_frame_selection(spec, 3);
@@ -422,6 +427,17 @@ TEST(VtkExport, PolyDataRefusesInconsistentArrays) {
     EXPECT_TRUE(contains(e.what(), "cell data array fn has 2 values, not 1 tuples")) << e.what();
   }
   d.cell_data.clear();
+  // Field data are values of the whole dataset: one tuple each.
+  DataArray step = integer_array("step", ScalarType::Int64);
+  step.integers = {1, 2};
+  d.field_data = {step};
+  try {
+    write_polydata(out, d, Encoding::Binary);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "field data array step has 2 values, not 1 tuples")) << e.what();
+  }
+  d.field_data.clear();
   d.lines.connectivity[1] = 5;
   EXPECT_THROW(write_polydata(out, d, Encoding::Binary), std::invalid_argument);
 }
@@ -439,6 +455,102 @@ TEST(VtkExport, TimeAxisTime) {
   EXPECT_EQ(bits(d->DoubleAttribute("timestep")),
             bits(archive::Reader::open(archive).frame_time(0)));
   EXPECT_EQ(std::string(d->Attribute("file")), "frames/000000_contacts.vtp");
+}
+
+// The time values of a .pvd, in file order.
+std::vector<double> pvd_times(const fs::path& pvd, std::vector<std::string>* files = nullptr) {
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(pvd.c_str()) != tinyxml2::XML_SUCCESS)
+    throw std::runtime_error("cannot read " + pvd.string());
+  std::vector<double> out;
+  for (const auto* d = doc.FirstChildElement("VTKFile")
+                           ->FirstChildElement("Collection")
+                           ->FirstChildElement("DataSet");
+       d; d = d->NextSiblingElement("DataSet")) {
+    out.push_back(d->DoubleAttribute("timestep"));
+    if (files) files->push_back(d->Attribute("file"));
+  }
+  return out;
+}
+
+// An archive written before the writers kept one frame per step holds the compressed sample
+// twice: the second is left out, so the index never has two entries at one time.
+TEST(VtkExport, AFrameAtTheStepOfThePreviousOneIsLeftOut) {
+  TempDir dir;
+  const fs::path path = dir / "twice.h5";
+  {
+    archive::Writer w = archive::Writer::create(path, hand_header());
+    for (std::int64_t step : {10, 10, 20, 30})
+      w.append_frame(hand_frame(step, 5));
+    w.finish();
+  }
+  const ExportReport r = export_to(path, dir / "vtk");
+  ASSERT_EQ(r.frames.size(), 3u);
+  EXPECT_EQ(r.frames[0].index, 0u);
+  EXPECT_EQ(r.frames[1].index, 2u);
+  EXPECT_EQ(r.frames[2].index, 3u);
+  EXPECT_EQ(r.skipped, (std::vector<std::size_t>{1}));
+  for (const char* pvd : {"run.pvd", "grains.pvd", "centres.pvd", "contacts.pvd", "walls.pvd"}) {
+    SCOPED_TRACE(pvd);
+    const std::vector<double> times = pvd_times(dir / "vtk" / pvd);
+    ASSERT_EQ(times.size(), 3u);
+    for (std::size_t k = 1; k < times.size(); ++k)
+      EXPECT_LT(times[k - 1], times[k]);
+  }
+  EXPECT_FALSE(fs::exists(dir / "vtk" / "frames" / "000001.vtm"));
+  // Named by the selection, the repeated frame is left out too.
+  const ExportReport picked = export_to(path, dir / "picked", {.frames = "1,0,2"});
+  ASSERT_EQ(picked.frames.size(), 2u);
+  EXPECT_EQ(picked.frames[0].index, 1u);
+  EXPECT_EQ(picked.frames[1].index, 2u);
+  EXPECT_EQ(picked.skipped, (std::vector<std::size_t>{0}));
+}
+
+// The contacts' `active` is the analysis's: a pair whose summed normal force is above the
+// threshold, so both points of a two-point contact share it.
+TEST(VtkExport, ContactActivityIsThePairs) {
+  const Frame f = hand_frame(10, 5);
+  FrameVtkOptions o = options_for(f);
+  // The pair (1, 2) has points of fn 0.25 and 0.2: neither above 0.3, their sum is.
+  o.network.force_threshold = 0.3;
+  ContactNetwork net;
+  build_contact_network(f, o.network, net);
+  const PolyData d = contact_lines(f, net, o);
+  const DataArray* active = nullptr;
+  for (const DataArray& a : d.cell_data)
+    if (a.name == "active") active = &a;
+  ASSERT_NE(active, nullptr);
+  ASSERT_EQ(active->integers.size(), f.contacts.size());
+  std::vector<std::int64_t> want(f.contacts.size(), 0);
+  for (const ContactPair& p : net.pairs)
+    for (std::int32_t k = 0; k < p.points; ++k)
+      want[static_cast<std::size_t>(p.first + k)] = p.active ? 1 : 0;
+  EXPECT_EQ(active->integers, want);
+  EXPECT_EQ(active->integers, (std::vector<std::int64_t>{1, 1, 1, 0, 0}));
+}
+
+// An export that fails midway leaves no index: neither its own (written last) nor an earlier
+// export's, which would name files this one had overwritten.
+TEST(VtkExport, AnExportFailingMidwayLeavesNoIndex) {
+  TempDir dir;
+  const fs::path archive = hand_archive(dir);
+  export_to(archive, dir / "vtk");
+  ASSERT_TRUE(fs::exists(dir / "vtk" / "run.pvd"));
+  // The second frame's grains cannot be written: a folder stands where the file goes.
+  const fs::path blocked = dir / "vtk" / "frames" / "000001_grains.vtp";
+  fs::remove(blocked);
+  fs::create_directories(blocked / "x");
+  EXPECT_THROW(export_to(archive, dir / "vtk"), std::runtime_error);
+  for (const char* pvd : {"run.pvd", "grains.pvd", "centres.pvd", "contacts.pvd", "walls.pvd"})
+    EXPECT_FALSE(fs::exists(dir / "vtk" / pvd)) << pvd;
+  // Exported again with fewer frames, the index names this export's files only.
+  fs::remove_all(blocked);
+  export_to(archive, dir / "vtk", {.frames = "0"});
+  std::vector<std::string> files;
+  EXPECT_EQ(pvd_times(dir / "vtk" / "run.pvd", &files).size(), 1u);
+  EXPECT_EQ(files, (std::vector<std::string>{"frames/000000.vtm"}));
+  for (const auto& entry : fs::directory_iterator(dir / "vtk"))
+    EXPECT_EQ(entry.path().extension() == ".tmp", false) << entry.path();
 }
 
 }  // namespace

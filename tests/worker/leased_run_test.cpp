@@ -9,7 +9,9 @@
 #include <atomic>
 #include <filesystem>
 #include <string>
+#include <thread>
 
+#include "archive/archive.hpp"
 #include "study/study_runs.hpp"
 #include "tests/support/in_process_server.hpp"
 
@@ -31,6 +33,16 @@ class LeasedRunTest : public ::testing::Test {
     options_.work_dir = server_.dir() / "worker";
     options_.heartbeat = 200ms;
     options_.metrics_every = 100ms;
+  }
+
+  // The steps of the frames of the run's archive on the server, each after the one before.
+  void expect_frames_strictly_increasing(const std::string& run_id) {
+    const auto stored = server_.store().get_artifact(run_id, "archive");
+    ASSERT_TRUE(stored.has_value());
+    const archive::Reader reader = archive::Reader::open(stored->path);
+    ASSERT_GE(reader.frame_count(), 2u);
+    for (std::size_t k = 1; k < reader.frame_count(); ++k)
+      EXPECT_GT(reader.frame_step(k), reader.frame_step(k - 1)) << "frame " << k;
   }
 
   testing::InProcessServer server_;
@@ -58,6 +70,41 @@ TEST_F(LeasedRunTest, RunsTheLeasedParametersAndStoresTheResult) {
   // The archive was uploaded; the worker's files are gone.
   EXPECT_TRUE(server_.store().get_artifact(lease->run_id(), "archive").has_value());
   EXPECT_FALSE(std::filesystem::exists(options_.work_dir / lease->run_id()));
+  // One frame per step: the compressed sample once, though its checkpoint is at that step too.
+  expect_frames_strictly_increasing(lease->run_id());
+}
+
+// Stopped once it has uploaded a checkpoint, then resumed and stopped again before its first
+// step, then resumed to its end: no stop writes a second frame at a step already archived.
+TEST_F(LeasedRunTest, StopsAndResumesKeepOneFramePerStep) {
+  server_.submit(kStudy);
+  auto lease = link_.claim();
+  ASSERT_TRUE(lease.has_value());
+  const std::string run_id = lease->run_id();
+  std::thread stopper([&] {
+    for (int k = 0; k < 6000 && !stop_; ++k) {
+      if (server_.store().get_artifact(run_id, "checkpoint").has_value()) stop_ = true;
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  const RunOutcome first = run_leased(link_, *lease, options_, stop_);
+  stopper.join();
+  ASSERT_EQ(first, RunOutcome::Stopped);
+
+  // Resumed with the stop still asked: it stops before its first step.
+  lease = link_.claim();
+  ASSERT_TRUE(lease.has_value());
+  ASSERT_EQ(lease->run_id(), run_id);
+  ASSERT_TRUE(lease->has_checkpoint());
+  EXPECT_EQ(run_leased(link_, *lease, options_, stop_), RunOutcome::Stopped);
+
+  stop_ = false;
+  lease = link_.claim();
+  ASSERT_TRUE(lease.has_value());
+  ASSERT_EQ(lease->run_id(), run_id);
+  EXPECT_EQ(run_leased(link_, *lease, options_, stop_), RunOutcome::Completed);
+  EXPECT_EQ(server_.store().get_run(run_id)->state, db::RunState::Succeeded);
+  expect_frames_strictly_increasing(run_id);
 }
 
 TEST_F(LeasedRunTest, ParameterTextNotMatchingItsHashFailsTheRun) {
