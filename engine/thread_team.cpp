@@ -21,6 +21,10 @@ inline void cpu_pause() {
 
 // Spins before yielding: long enough to cover the imbalance of one sweep phase on a quiet
 // machine (tens of microseconds), short enough that a descheduled partner gets its core back.
+// Tried and not kept: sleeping in the futex (std::atomic::wait) after 4 096 spins instead of
+// yielding. It was slower quiet (1 000 grains, 2 threads: 1.09x one thread against 1.17x) and
+// slower beside a CPU-bound process (0.17x against 0.36x): the wake-ups cost more than the
+// spinning (docs/performance.md, "Shared cores").
 constexpr int kSpinsBeforeYield = 1 << 14;
 
 }  // namespace
