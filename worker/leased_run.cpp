@@ -136,14 +136,27 @@ class Reporter {
             uploads.clear();
             break;
           }
+          bool refused = false;
           try {
             if (!cancelled_) link_.upload(run_id_, kind, path);
           } catch (const RpcError& e) {
             // The server refused the file itself (server/artifact_check.hpp): sending it again
-            // would be refused again. The run goes on; its final archive decides its end.
+            // would be refused again. The run goes on; its final archive decides its end. The
+            // rest of the set goes with it, as for a file gone from disk: a checkpoint kept
+            // without its archive would be newer than the archive the server holds.
             if (e.code != grpc::StatusCode::INVALID_ARGUMENT) throw;
-            spdlog::error("run {}: the server refused its {} (dropped): {}", run_id_, kind,
-                          e.what());
+            spdlog::error(
+                "run {}: the server refused its {} (dropped with the rest of its set): {}", run_id_,
+                kind, e.what());
+            refused = true;
+          }
+          if (refused) {
+            for (const auto& [other_kind, other_path] : uploads) {
+              std::error_code ignored;
+              fs::remove(other_path, ignored);
+            }
+            uploads.clear();
+            break;
           }
           fs::remove(path);
           uploads.erase(uploads.begin());

@@ -330,8 +330,9 @@ class FileSink final : public RunSink {
     // The final state, for `granular-worker analyze`; never resumed from.
     write_atomically(final_, [&](std::ostream& o) { run.save_checkpoint(o); });
     fs::remove(checkpoint_);
-    // NAME.h5 is finished; its copy served only a resume.
-    fs::remove(kept_archive_);
+    // NAME.h5 is finished; its copy served only a resume. A run finished without --archive
+    // keeps the copy: it may be the only whole one of a NAME.h5 killed while open.
+    if (header_) fs::remove(kept_archive_);
   }
   const fs::path csv_, checkpoint_, done_, final_, archive_path_, kept_archive_;
   const std::optional<archive::ArchiveHeader> header_;
