@@ -1,5 +1,7 @@
 #include "vtk_export/vtk_xml.hpp"
 
+#include "picture/svg_writer.hpp"
+
 #include <bit>
 #include <charconv>
 #include <cstring>
@@ -92,7 +94,7 @@ class Emitter {
 
   void array(const DataArray& a, const char* indent, bool field = false) {
     out_ << indent << "<DataArray type=\"" << to_string(a.type) << "\" Name=\""
-         << xml_escape(a.name) << '"';
+         << svg::escape_attribute(a.name) << '"';
     if (a.components != 1) out_ << " NumberOfComponents=\"" << a.components << '"';
     if (field) out_ << " NumberOfTuples=\"" << a.tuples() << '"';
     if (encoding_ == Encoding::Ascii) {
@@ -317,8 +319,8 @@ void write_multiblock(const std::filesystem::path& path, const std::vector<Block
         << "\" header_type=\"UInt64\">\n"
         << "  <vtkMultiBlockDataSet>\n";
     for (std::size_t k = 0; k < blocks.size(); ++k)
-      out << "    <DataSet index=\"" << k << "\" name=\"" << xml_escape(blocks[k].name)
-          << "\" file=\"" << xml_escape(blocks[k].file) << "\"/>\n";
+      out << "    <DataSet index=\"" << k << "\" name=\"" << svg::escape_attribute(blocks[k].name)
+          << "\" file=\"" << svg::escape_attribute(blocks[k].file) << "\"/>\n";
     out << "  </vtkMultiBlockDataSet>\n</VTKFile>\n";
   });
 }
@@ -332,34 +334,10 @@ void write_collection(const std::filesystem::path& path, const std::vector<TimeS
     for (const TimeStep& s : steps) {
       const auto r = std::to_chars(buf, buf + sizeof buf, s.timestep);
       out << "    <DataSet timestep=\"" << std::string_view(buf, r.ptr - buf)
-          << "\" part=\"0\" file=\"" << xml_escape(s.file) << "\"/>\n";
+          << "\" part=\"0\" file=\"" << svg::escape_attribute(s.file) << "\"/>\n";
     }
     out << "  </Collection>\n</VTKFile>\n";
   });
-}
-
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 }  // namespace granular::vtk

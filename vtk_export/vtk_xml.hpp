@@ -92,7 +92,4 @@ struct TimeStep {
 };
 void write_collection(const std::filesystem::path& path, const std::vector<TimeStep>& steps);
 
-// `text` with &, <, >, " escaped, for attribute values.
-std::string xml_escape(const std::string& text);
-
 }  // namespace granular::vtk

@@ -30,7 +30,7 @@ const std::map<std::string, std::set<std::string>>& allowed() {
       {"study", {"study", "protocol", "granular"}},
       {"db", {"db"}},
       {"archive", {"archive", "protocol", "analysis", "geometry"}},
-      {"vtk_export", {"vtk_export", "archive", "analysis", "geometry"}},
+      {"vtk_export", {"vtk_export", "archive", "picture", "analysis", "geometry"}},
       {"access", {"access"}},
       {"http", {"http"}},
       {"server",
