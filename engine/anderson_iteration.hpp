@@ -42,7 +42,11 @@ inline constexpr int kMaxMemory = 50;  // Settings::validate's bound on anderson
 struct Vectors {
   std::vector<double> x;           // the iterate the sweeps start from
   std::vector<double> g[2], f[2];  // G(x) and G(x) - x, this iteration's and the previous one's
-  std::vector<double> dG, dF;      // m columns of differences of g and f (a ring)
+  // m columns of differences of g and f (a ring). Tried in single precision, which halves the
+  // bytes an accelerated sweep reads beyond a plain one: at 10 000 grains the step took 8 %
+  // longer than in double (0.504 against 0.467 s, medians of 5 alternating runs of
+  // bench/solver_variants), the conversions costing more than the bytes saved.
+  std::vector<double> dG, dF;
   std::size_t dim = 0;
 
   void resize(std::size_t rows, int memory);

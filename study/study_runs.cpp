@@ -129,6 +129,9 @@ std::vector<RunParams> expand_runs(const Study& study) {
       RunParams run = base;
       run.size_span = span;
       run.seed = seed;
+      // At S = 0 case B draws case A's sample, grain for grain (protocol/sample.hpp): the run
+      // is case A's, so it hashes as that run and is computed once for both cases.
+      if (span == 0.0 && run.shape_case == ShapeCase::B) run.shape_case = ShapeCase::A;
       runs.push_back(std::move(run));
     }
   }

@@ -20,7 +20,8 @@ granular::v1::Study with_defaults(const granular::v1::Study& study);
 
 // Validates the study (validate_study, throws StudyError), then returns its runs in this
 // order: size_spans outer, seeds inner (S0 seed0, S0 seed1, ..., S1 seed0, ...), defaults
-// applied, seeds [1] when none are given. name and description are not part of a run.
+// applied, seeds [1] when none are given. name and description are not part of a run. At
+// S = 0 a case-B run is case A's (the same sample: protocol/sample.hpp), so it shares its hash.
 std::vector<RunParams> expand_runs(const granular::v1::Study& study);
 
 // The canonical text of a run, the input of canonical_run_hash. ASCII, one "key=value\n" line

@@ -711,6 +711,24 @@ TEST(RunHash, SameRunOfDifferentStudiesSameHash) {
   EXPECT_NE(canonical_run_hash(first[2]), canonical_run_hash(second[0]));
 }
 
+// At S = 0 both cases draw one sample (protocol/sample.hpp), so a case-B study's S = 0 run is
+// case A's run, with its hash, and is computed once; at S > 0 the cases stay apart.
+TEST(RunHash, CaseBAtZeroSizeSpanIsTheCaseARun) {
+  const auto b = expand_runs(parse_study_json(R"({"case":"B","sizeSpans":[0,0.5],"seeds":[4]})"));
+  const auto a = expand_runs(parse_study_json(R"({"case":"A","sizeSpans":[0,0.5],"seeds":[4]})"));
+  ASSERT_EQ(b.size(), 2u);
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(b[0].shape_case, ShapeCase::A);
+  EXPECT_EQ(canonical_run_hash(b[0]), canonical_run_hash(a[0]));
+  EXPECT_EQ(b[1].shape_case, ShapeCase::B);
+  EXPECT_NE(canonical_run_hash(b[1]), canonical_run_hash(a[1]));
+  // A custom table is not a case: its S = 0 run keeps its own hash.
+  const auto custom = expand_runs(parse_study_json(
+      R"({"case":"CUSTOM","sizeSpans":[0],"seeds":[4],"customLambda":[{"u":0,"lambda":1},{"u":1,"lambda":5}]})"));
+  EXPECT_EQ(custom[0].shape_case, ShapeCase::Custom);
+  EXPECT_NE(canonical_run_hash(custom[0]), canonical_run_hash(a[0]));
+}
+
 TEST(RunHash, EveryFieldChangesIt) {
   const RunParams base = [] {
     RunParams r;
