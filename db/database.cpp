@@ -161,10 +161,25 @@ Database::Database(const std::filesystem::path& path, const OpenOptions& options
   sqlite3_busy_timeout(db_, options.busy_timeout_ms);
   try {
     // The first read of the file: a file that is not a database fails here, not later.
+    // Switching a new file to WAL takes a lock that SQLite does not always wait for through the
+    // busy handler: with 8 connections opening one new file at once, on busy cores, one was
+    // refused at once with "database is locked". So a busy switch is retried, for as long as
+    // the busy timeout allows.
     std::string mode;
-    {
-      Statement s(db_, "PRAGMA journal_mode = WAL");
-      if (s.step()) mode = s.text(0);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(options.busy_timeout_ms);
+    for (;;) {
+      try {
+        Statement s(db_, "PRAGMA journal_mode = WAL");
+        if (s.step()) mode = s.text(0);
+        break;
+      } catch (const Error& e) {
+        const int primary = e.code() & 0xff;
+        if ((primary != SQLITE_BUSY && primary != SQLITE_LOCKED) ||
+            std::chrono::steady_clock::now() >= deadline)
+          throw;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
     }
     if (mode != "wal" && path_ != ":memory:") {
       throw Error("database " + path_.string() + " refused WAL journaling (journal_mode is \"" +
