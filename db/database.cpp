@@ -164,7 +164,8 @@ Database::Database(const std::filesystem::path& path, const OpenOptions& options
     // Switching a new file to WAL takes a lock that SQLite does not always wait for through the
     // busy handler: with 8 connections opening one new file at once, on busy cores, one was
     // refused at once with "database is locked". So a busy switch is retried, for as long as
-    // the busy timeout allows.
+    // the busy timeout allows (each try may also wait in the busy handler, so a refused open
+    // can take up to about twice the busy timeout).
     std::string mode;
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::milliseconds(options.busy_timeout_ms);

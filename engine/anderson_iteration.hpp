@@ -45,7 +45,8 @@ struct Vectors {
   // m columns of differences of g and f (a ring). Tried in single precision, which halves the
   // bytes an accelerated sweep reads beyond a plain one: at 10 000 grains the step took 8 %
   // longer than in double (0.504 against 0.467 s, medians of 5 alternating runs of
-  // bench/solver_variants), the conversions costing more than the bytes saved.
+  // bench/solver_variants, with 128-byte rows; docs/performance.md, "Engine"), the conversions
+  // costing more than the bytes saved.
   std::vector<double> dG, dF;
   std::size_t dim = 0;
 

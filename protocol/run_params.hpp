@@ -18,6 +18,14 @@ enum class ShapeCase : unsigned char {
   Custom,  // lambda from a table of (normalised size u in [0, 1], lambda), linear in between
 };
 
+// The case whose rule draws a run's shapes. At S = 0 every grain has the same size, so
+// "large grains elongated" and "large grains round" mean nothing: case B draws case A's
+// sample, grain for grain (protocol/sample.hpp), and its runs are case A's runs
+// (study/study_runs.hpp), computed once for both cases.
+inline ShapeCase drawn_shape_case(ShapeCase c, double size_span) {
+  return size_span == 0.0 && c == ShapeCase::B ? ShapeCase::A : c;
+}
+
 // "A", "B" or "CUSTOM": the names the study files use.
 inline const char* to_string(ShapeCase c) {
   switch (c) {

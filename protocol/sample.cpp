@@ -130,7 +130,7 @@ std::vector<GrainDraw> draw_grains(const RunParams& p, double mean_size) {
 
   // At S = 0 case B is drawn as case A (see the header): the same latent variable, mirrored.
   RunParams rule = p;
-  if (p.size_span == 0.0 && p.shape_case == ShapeCase::B) rule.shape_case = ShapeCase::A;
+  rule.shape_case = drawn_shape_case(p.shape_case, p.size_span);
 
   const InverseCdf inverse(
       [&](double u) { return rcr_area(dmin + u * span, lambda_of_u(rule, u)); });

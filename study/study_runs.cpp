@@ -127,11 +127,12 @@ std::vector<RunParams> expand_runs(const Study& study) {
   for (const double span : s.size_spans()) {
     for (const std::uint64_t seed : s.seeds()) {
       RunParams run = base;
-      run.size_span = span;
+      // -0 is the size span 0 (the canonical text writes both as 0; so do the run names).
+      run.size_span = span == 0.0 ? 0.0 : span;
       run.seed = seed;
-      // At S = 0 case B draws case A's sample, grain for grain (protocol/sample.hpp): the run
-      // is case A's, so it hashes as that run and is computed once for both cases.
-      if (span == 0.0 && run.shape_case == ShapeCase::B) run.shape_case = ShapeCase::A;
+      // At S = 0 case B draws case A's sample, grain for grain: the run is case A's, so it
+      // hashes as that run and is computed once for both cases.
+      run.shape_case = drawn_shape_case(run.shape_case, run.size_span);
       runs.push_back(std::move(run));
     }
   }

@@ -89,11 +89,14 @@ export async function studiesPage(root, params) {
 
 // Steady values by (case, S): the mean over the seeds, with the standard deviation over the
 // seeds as the error bar when there are several, else the run's own deviation over its window.
-export function bySizeSpan(results, key) {
+// With studyCase given, every result counts as that case: a case-B study's S = 0 runs are case
+// A's runs (one sample at S = 0, docs/protocol.md), and belong on the study's own curve.
+export function bySizeSpan(results, key, studyCase) {
   const groups = new Map();
   for (const r of results) {
-    const k = `${caseName(r.shape_case)}|${r.size_span}`;
-    if (!groups.has(k)) groups.set(k, { case: caseName(r.shape_case), x: r.size_span, runs: [] });
+    const c = studyCase !== undefined ? caseName(studyCase) : caseName(r.shape_case);
+    const k = `${c}|${r.size_span}`;
+    if (!groups.has(k)) groups.set(k, { case: c, x: r.size_span, runs: [] });
     groups.get(k).runs.push(r[key]);
   }
   const out = new Map();
@@ -175,7 +178,7 @@ export async function studyPage(root, id) {
     resultBox.replaceChildren(
       el('h2', {}, 'Steady state'),
       res.results.length ? resultsTable(res.results) : el('p', { class: 'muted' }, 'No run has finished yet.'),
-      res.results.length ? steadyFigures((key) => [...bySizeSpan(res.results, key)].map(([c, pts]) =>
+      res.results.length ? steadyFigures((key) => [...bySizeSpan(res.results, key, s.case)].map(([c, pts]) =>
         ({ name: `case ${c}`, points: pts, join: true })), `study-${st.id}`) : '',
       el('p', { class: 'muted' }, 'Each point: the mean over the seeds at that S (the error bar their standard deviation), or for one seed the run\'s mean over its steady window (the error bar its standard deviation there).'),
       warned.length ? el('h2', {}, 'Run health warnings') : '',
@@ -449,9 +452,10 @@ export async function comparePage(root, params) {
   const loaded = await Promise.all(ids.map(async (sid) => {
     const [rec, res] = await Promise.all([api(`/api/studies/${encodeURIComponent(sid)}`),
                                           api(`/api/studies/${encodeURIComponent(sid)}/results`)]);
-    return { id: sid, name: (rec.study.study && rec.study.study.name) || sid, results: res.results };
+    return { id: sid, name: (rec.study.study && rec.study.study.name) || sid,
+             studyCase: rec.study.study && rec.study.study.case, results: res.results };
   }));
-  const seriesOf = (key) => loaded.flatMap((s) => [...bySizeSpan(s.results, key)].map(([c, pts]) =>
+  const seriesOf = (key) => loaded.flatMap((s) => [...bySizeSpan(s.results, key, s.studyCase)].map(([c, pts]) =>
     ({ name: `${s.name} (${c})`, points: pts, join: true })));
   root.append(
     el('h2', {}, 'Steady values against S'),

@@ -3,6 +3,7 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <functional>
@@ -722,7 +723,14 @@ TEST(RunHash, CaseBAtZeroSizeSpanIsTheCaseARun) {
   EXPECT_EQ(canonical_run_hash(b[0]), canonical_run_hash(a[0]));
   EXPECT_EQ(b[1].shape_case, ShapeCase::B);
   EXPECT_NE(canonical_run_hash(b[1]), canonical_run_hash(a[1]));
-  // A custom table is not a case: its S = 0 run keeps its own hash.
+  // -0 is the span 0: the same run, named without a sign.
+  const auto negative =
+      expand_runs(parse_study_json(R"({"case":"B","sizeSpans":[-0.0],"seeds":[4]})"));
+  EXPECT_EQ(canonical_run_hash(negative[0]), canonical_run_hash(a[0]));
+  EXPECT_FALSE(std::signbit(negative[0].size_span));
+  EXPECT_EQ(run_name(negative[0]), run_name(a[0]));
+  // Only case B is folded: a custom table keeps its own hash, even one that draws case A's
+  // shapes (tables are not compared with the cases).
   const auto custom = expand_runs(parse_study_json(
       R"({"case":"CUSTOM","sizeSpans":[0],"seeds":[4],"customLambda":[{"u":0,"lambda":1},{"u":1,"lambda":5}]})"));
   EXPECT_EQ(custom[0].shape_case, ShapeCase::Custom);
