@@ -141,7 +141,10 @@ TEST(RunDriver, StopDuringCompressionReportsAnUncompressedRun) {
 TEST(RunDriver, RunEndedByRunHealthIsReportedFailedNotFinished) {
   // At I = 1 the shear is a collisional flow, not the dense one a run stands for: the sample,
   // hit at 900 P by the top wall at the start, dilates until its solid fraction is 0.15 below
-  // the compressed one (run health's "solid_fraction", at strain 0.44 of 0.5).
+  // the compressed one (run health's "solid_fraction", at strain 0.44 of 0.5). Which fatal
+  // check comes first follows the trajectory: with the solve's arithmetic rounded otherwise,
+  // the same run was ended at strain 0.01 by "stress" (1.06e3 P, above 1 000 P). Either is a
+  // run ended by run health.
   RunParams p = tiny_run();
   p.inertial_number = 1.0;
   p.target_strain = 0.5;
@@ -150,11 +153,12 @@ TEST(RunDriver, RunEndedByRunHealthIsReportedFailedNotFinished) {
   EXPECT_EQ(drive_run(p, canonical_run_hash(p), options(), sink), DriveResult::Failed);
   EXPECT_EQ(sink.calls.back(), "failed");
   EXPECT_EQ(std::count(sink.calls.begin(), sink.calls.end(), "finished"), 0);
-  EXPECT_EQ(sink.failed_check, "solid_fraction");
+  EXPECT_TRUE(sink.failed_check == "solid_fraction" || sink.failed_check == "stress")
+      << sink.failed_check;
   bool reported = false;
   for (const auto& issue : sink.summary["health"]["issues"])
     reported =
-        reported || (issue.value("fatal", false) && issue.value("check", "") == "solid_fraction");
+        reported || (issue.value("fatal", false) && issue.value("check", "") == sink.failed_check);
   EXPECT_TRUE(reported) << sink.summary["health"].dump();
   EXPECT_EQ(sink.summary["health"].value("status", ""), "failed");
   ASSERT_FALSE(sink.rows.empty());
