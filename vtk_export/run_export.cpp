@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <set>
 #include <stdexcept>
 #include <system_error>
 
@@ -106,8 +107,9 @@ ExportReport export_run(const fs::path& archive_path, const fs::path& out_dir,
   const std::vector<std::size_t> selected = parse_frame_selection(options.frames, count);
   ExportReport report;
   std::vector<std::size_t> picked;
+  std::set<std::int64_t> steps;  // a selection may name frames out of order ("0,2,1")
   for (std::size_t k : selected) {
-    if (!picked.empty() && reader.frame_step(k) == reader.frame_step(picked.back())) {
+    if (!steps.insert(reader.frame_step(k)).second) {
       report.skipped.push_back(k);
       continue;
     }
@@ -117,7 +119,7 @@ ExportReport export_run(const fs::path& archive_path, const fs::path& out_dir,
     std::string which;
     for (std::size_t k : report.skipped)
       which += (which.empty() ? "" : ", ") + std::to_string(k);
-    spdlog::warn("export: {} frame(s) left out ({}): each at the same step as the frame before it",
+    spdlog::warn("export: {} frame(s) left out ({}): each at the step of a frame already exported",
                  report.skipped.size(), which);
   }
 

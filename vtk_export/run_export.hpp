@@ -4,7 +4,7 @@
 // centres, contacts, walls); OUT/grains.pvd, centres.pvd, contacts.pvd and walls.pvd index
 // each kind alone, for a pipeline on one of them (a Tube filter on the contacts). NNNNNN is
 // the frame's index in the archive. The time value of a frame is its shear strain (or its time,
-// TimeAxis::Time). A frame at the same step as the frame exported before it is left out (an
+// TimeAxis::Time). A frame at the step of a frame already exported is left out (an
 // archive written before the writers kept one frame per step can hold the compressed sample
 // twice), so that no index has two entries at one time.
 #pragma once

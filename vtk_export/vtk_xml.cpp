@@ -6,7 +6,6 @@
 #include <charconv>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -150,14 +149,21 @@ void check_array(const DataArray& a, std::size_t tuples, const std::string& wher
 }
 
 // Through a temporary name and a rename: an index is never seen half written, and a file
-// that could not be written leaves nothing under its own name.
+// that could not be written (a stream error, or `write` throwing) leaves nothing behind.
 template <class F>
 void write_file(const std::filesystem::path& path, F&& write) {
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write " + path.string());
-    write(out);
+    try {
+      write(out);
+    } catch (...) {
+      out.close();
+      std::error_code ignored;
+      std::filesystem::remove(tmp, ignored);
+      throw;
+    }
     out.flush();
     if (!out) {
       out.close();
@@ -306,10 +312,8 @@ void write_polydata(std::ostream& out, const PolyData& data, Encoding encoding) 
 }
 
 void write_polydata(const std::filesystem::path& path, const PolyData& data, Encoding encoding) {
-  // Formatted in memory first: a refused dataset leaves no half-written file.
-  std::ostringstream text;
-  write_polydata(text, data, encoding);
-  write_file(path, [&](std::ostream& out) { out << text.view(); });
+  // Straight to the file: write_file removes what a refused dataset had begun.
+  write_file(path, [&](std::ostream& out) { write_polydata(out, data, encoding); });
 }
 
 void write_multiblock(const std::filesystem::path& path, const std::vector<Block>& blocks) {

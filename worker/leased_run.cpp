@@ -119,43 +119,35 @@ class Reporter {
         // without the lease, and the run would read as lost instead of cancelled.
         // One file at a time, each taken off the list once sent or dropped: after a failure
         // only the ones not yet sent go back in the queue.
+        // The whole set goes when one file of it cannot be sent: the archive and the checkpoint
+        // are a pair, and a checkpoint sent without its archive would leave the server a
+        // checkpoint newer than its archive. Returns the files dropped, for the log.
+        const auto drop_set = [&uploads] {
+          std::string dropped;
+          for (const auto& [other_kind, other_path] : uploads) {
+            dropped += (dropped.empty() ? "" : ", ") + other_kind + " " + other_path.string();
+            std::error_code ignored;
+            fs::remove(other_path, ignored);
+          }
+          uploads.clear();
+          return dropped;
+        };
         while (!uploads.empty()) {
-          const auto& [kind, path] = uploads.front();
+          const auto [kind, path] = uploads.front();
           if (!fs::exists(path)) {
-            // Nothing can send a file that is gone; retrying it would fail forever. The rest of
-            // the set goes too: the archive and the checkpoint are a pair, and a checkpoint sent
-            // without its archive would leave the server a checkpoint newer than its archive.
-            std::string dropped;
-            for (const auto& [other_kind, other_path] : uploads) {
-              dropped += (dropped.empty() ? "" : ", ") + other_kind + " " + other_path.string();
-              std::error_code ignored;
-              fs::remove(other_path, ignored);
-            }
+            // Nothing can send a file that is gone; retrying it would fail forever.
             spdlog::error("run {}: its {} {} is gone from disk; dropped its set ({})", run_id_,
-                          kind, path.string(), dropped);
-            uploads.clear();
+                          kind, path.string(), drop_set());
             break;
           }
-          bool refused = false;
           try {
             if (!cancelled_) link_.upload(run_id_, kind, path);
           } catch (const RpcError& e) {
             // The server refused the file itself (server/artifact_check.hpp): sending it again
-            // would be refused again. The run goes on; its final archive decides its end. The
-            // rest of the set goes with it, as for a file gone from disk: a checkpoint kept
-            // without its archive would be newer than the archive the server holds.
+            // would be refused again. The run goes on; its final archive decides its end.
             if (e.code != grpc::StatusCode::INVALID_ARGUMENT) throw;
-            spdlog::error(
-                "run {}: the server refused its {} (dropped with the rest of its set): {}", run_id_,
-                kind, e.what());
-            refused = true;
-          }
-          if (refused) {
-            for (const auto& [other_kind, other_path] : uploads) {
-              std::error_code ignored;
-              fs::remove(other_path, ignored);
-            }
-            uploads.clear();
+            spdlog::error("run {}: the server refused its {}: {}; dropped its set ({})", run_id_,
+                          kind, e.what(), drop_set());
             break;
           }
           fs::remove(path);

@@ -275,7 +275,11 @@ class FileSink final : public RunSink {
   // the only copy of frames computed earlier.
   void set_aside(const fs::path& path) {
     if (!fs::exists(path)) return;
-    const fs::path aside = path.string() + ".broken-" + stamp_now();
+    // Two in one second get a counter: rename would replace the first.
+    const std::string base = path.string() + ".broken-" + stamp_now();
+    fs::path aside = base;
+    for (int k = 2; fs::exists(aside); ++k)
+      aside = base + "-" + std::to_string(k);
     fs::rename(path, aside);
     spdlog::warn("{}: {} was moved aside to {}; the run starts a new archive", label_,
                  path.string(), aside.string());

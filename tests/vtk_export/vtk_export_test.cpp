@@ -411,6 +411,17 @@ TEST(VtkExport, ErrorsNameTheBadValue) {
   EXPECT_FALSE(fs::exists(dir / "vtk" / "run.pvd"));  // nothing indexed after an error
 }
 
+// The message write_polydata refuses d with, or "" when it writes it.
+std::string polydata_refusal(const PolyData& d) {
+  std::ostringstream out;
+  try {
+    write_polydata(out, d, Encoding::Binary);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(VtkExport, PolyDataRefusesInconsistentArrays) {
   PolyData d;
   d.add_point(0, 0);
@@ -419,27 +430,26 @@ TEST(VtkExport, PolyDataRefusesInconsistentArrays) {
   DataArray fn = real_array("fn");
   fn.reals = {1.0, 2.0};
   d.cell_data = {fn};
-  std::ostringstream out;
-  try {
-    write_polydata(out, d, Encoding::Binary);
-    FAIL() << "accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_TRUE(contains(e.what(), "cell data array fn has 2 values, not 1 tuples")) << e.what();
-  }
+  EXPECT_TRUE(contains(polydata_refusal(d), "cell data array fn has 2 values, not 1 tuples"))
+      << polydata_refusal(d);
   d.cell_data.clear();
   // Field data are values of the whole dataset: one tuple each.
   DataArray step = integer_array("step", ScalarType::Int64);
   step.integers = {1, 2};
   d.field_data = {step};
-  try {
-    write_polydata(out, d, Encoding::Binary);
-    FAIL() << "accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_TRUE(contains(e.what(), "field data array step has 2 values, not 1 tuples")) << e.what();
-  }
+  EXPECT_TRUE(contains(polydata_refusal(d), "field data array step has 2 values, not 1 tuples"))
+      << polydata_refusal(d);
   d.field_data.clear();
+  EXPECT_EQ(polydata_refusal(d), "");  // consistent again: written
   d.lines.connectivity[1] = 5;
-  EXPECT_THROW(write_polydata(out, d, Encoding::Binary), std::invalid_argument);
+  EXPECT_TRUE(contains(polydata_refusal(d), "point 5 does not exist (2 points)"))
+      << polydata_refusal(d);
+  // Refused on its way to a file: neither the file nor its temporary is left.
+  TempDir dir;
+  const fs::path file = dir / "bad.vtp";
+  EXPECT_THROW(write_polydata(file, d, Encoding::Binary), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
 }
 
 TEST(VtkExport, TimeAxisTime) {
@@ -504,6 +514,12 @@ TEST(VtkExport, AFrameAtTheStepOfThePreviousOneIsLeftOut) {
   EXPECT_EQ(picked.frames[0].index, 1u);
   EXPECT_EQ(picked.frames[1].index, 2u);
   EXPECT_EQ(picked.skipped, (std::vector<std::size_t>{0}));
+  // Out of order, the repeat does not follow its twin: it is still left out.
+  const ExportReport shuffled = export_to(path, dir / "shuffled", {.frames = "0,2,1"});
+  ASSERT_EQ(shuffled.frames.size(), 2u);
+  EXPECT_EQ(shuffled.frames[0].index, 0u);
+  EXPECT_EQ(shuffled.frames[1].index, 2u);
+  EXPECT_EQ(shuffled.skipped, (std::vector<std::size_t>{1}));
 }
 
 // The contacts' `active` is the analysis's: a pair whose summed normal force is above the
