@@ -17,12 +17,14 @@ namespace granular::bench {
 namespace {
 
 // Per contact per sweep: two steps with the same state and sweep caps k1 < k2 (no convergence
-// possible, one check at the end); the difference in solve time over the extra sweeps. The
+// possible, one check at the end); the difference in solve time over the extra row passes. The
 // second argument is the thread count of the sweep (wall time: on 2 threads, half the cost
-// at a perfect speed-up).
+// at a perfect speed-up), the third the rows per block of the blocked schedule (nlgs.hpp;
+// 0: unblocked). The packings are snapshots older than the schedule, so it is set here.
 void BM_NlgsSweep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
+  const int block = static_cast<int>(state.range(2));
   const BoxScene& base = dense_sheared_packing({n});
   double per_contact_iteration = 0.0, contacts = 0.0;
   for (auto _ : state) {
@@ -32,6 +34,7 @@ void BM_NlgsSweep(benchmark::State& state) {
     b.world.set_threads(threads);
     Settings s = a.world.settings();
     s.tolerance = 1e-300;
+    s.sweep_block_rows = block;
     s.max_iterations = s.check_every = 20;
     a.world.set_settings(s);
     s.max_iterations = s.check_every = 220;
@@ -46,12 +49,17 @@ void BM_NlgsSweep(benchmark::State& state) {
   state.counters["contacts"] = contacts;
 }
 BENCHMARK(BM_NlgsSweep)
-    ->Args({1000, 1})
-    ->Args({4000, 1})
-    ->Args({10000, 1})
-    ->Args({1000, 2})
-    ->Args({4000, 2})
-    ->Args({10000, 2})
+    ->ArgNames({"grains", "threads", "block"})
+    ->Args({1000, 1, 4000})
+    ->Args({4000, 1, 0})
+    ->Args({4000, 1, 4000})
+    ->Args({10000, 1, 0})
+    ->Args({10000, 1, 2000})
+    ->Args({10000, 1, 4000})
+    ->Args({1000, 2, 4000})
+    ->Args({4000, 2, 4000})
+    ->Args({10000, 2, 0})
+    ->Args({10000, 2, 4000})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
 

@@ -36,6 +36,7 @@ struct Variant {
   std::string name;
   double warm = 1.0;
   int anderson = 0;  // memory; 0: plain NLGS
+  int block = -1;    // Settings::sweep_block_rows; -1: --block-rows
 };
 
 }  // namespace
@@ -56,6 +57,11 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(1, 64));
   int reference_memory = 0;
+  int block_rows = Settings{}.sweep_block_rows;
+  app.add_option("--block-rows", block_rows,
+                 "Settings::sweep_block_rows of the variants not named unblocked (the blocked "
+                 "schedule, engine/nlgs.hpp)")
+      ->capture_default_str();
   app.add_option("--reference-anderson", reference_memory,
                  "Solve the reference step with Anderson acceleration of this memory (0: plain "
                  "NLGS; a 10 000-grain reference takes hours without it)")
@@ -69,9 +75,11 @@ int main(int argc, char** argv) {
   const BoxScene& prepared = bench::dense_sheared_packing({grains, 0.5, lambda_max});
   const std::vector<Variant> variants = {
       {"nlgs, warm 1", 1.0},
+      {"nlgs unblocked, warm 1", 1.0, 0, 0},
       {"nlgs, warm 0.9", 0.9},
       {"anderson 3, warm 1", 1.0, 3},
       {"anderson 5, warm 1", 1.0, 5},
+      {"anderson 5 unblocked, warm 1", 1.0, 5, 0},
       {"anderson 8, warm 1", 1.0, 8},
       {"anderson 10, warm 1", 1.0, 10},
       {"anderson 5, warm 0.9", 0.9, 5},
@@ -109,7 +117,7 @@ int main(int argc, char** argv) {
     }
     return std::sqrt(d2 / f2);
   };
-  std::printf("%-22s %8s %12s %12s %10s %8s %10s %10s\n", "variant", "threads", "sweeps mean",
+  std::printf("%-30s %8s %12s %12s %10s %8s %10s %10s\n", "variant", "threads", "sweeps mean",
               "sweeps med", "s / step", "capped", "force err", "max err");
   for (const Variant& v : variants)
     for (const int threads : thread_counts) {
@@ -125,6 +133,8 @@ int main(int argc, char** argv) {
       s.warm_start_scale = v.warm;
       s.solver = v.anderson > 0 ? ContactSolver::Anderson : ContactSolver::Nlgs;
       s.anderson_memory = std::max(1, v.anderson);
+      // The cached packing may be a snapshot older than the blocked schedule (loaded unblocked).
+      s.sweep_block_rows = v.block >= 0 ? v.block : block_rows;
       w.set_settings(s);
       w.step();
       std::vector<ContactRecord> first;
@@ -146,7 +156,7 @@ int main(int argc, char** argv) {
         mean += x;
       mean /= steps;
       std::nth_element(sweeps.begin(), sweeps.begin() + steps / 2, sweeps.end());
-      std::printf("%-22s %8d %12.0f %12d %10.4f %8d %10.2e %10.2e\n", v.name.c_str(), threads, mean,
+      std::printf("%-30s %8d %12.0f %12d %10.4f %8d %10.2e %10.2e\n", v.name.c_str(), threads, mean,
                   sweeps[steps / 2], seconds / steps, capped, err, max_err);
     }
   return 0;

@@ -15,8 +15,11 @@
 //
 // The Team a member runs with provides:
 //   SolverBody* bodies();  SolverRow* rows();
-//   void sweep_pair();              // a forward and a backward sweep of every row
-//   void sweep_forward();           // one forward sweep (the last one under the cap)
+//   int sweep_pair();               // the map G: a forward and a backward sweep of every row
+//                                   // (nlgs.hpp's blocked ones, for a blocked solve); returns
+//                                   // the row passes it took
+//   int pair_passes();              // the row passes sweep_pair takes
+//   void sweep_pass(bool forward);  // one unblocked sweep (the last ones under the cap)
 //   void own_rows(F f);             // f(lo, hi) over this member's rows, no meeting
 //   void own_rows_by_group(F f);    // the same, group by group with the sweep's meetings, then
 //                                   // one more, so no two members write one body at once
@@ -120,18 +123,19 @@ NlgsResult iterate(Team& team, Vectors& v, const Settings& settings) {
     return res.converged || done >= settings.max_iterations;
   };
   while (true) {
-    if (settings.max_iterations - done == 1) {
-      // One sweep left under the cap: take it plainly, so a step never exceeds the cap.
-      team.sweep_forward();
-      ++done;
+    if (settings.max_iterations - done < team.pair_passes()) {
+      // Fewer passes left under the cap than the map takes: plain single sweeps to the cap, so
+      // a step never exceeds it.
+      for (bool forward = true; done < settings.max_iterations; forward = !forward, ++done)
+        team.sweep_pass(forward);
       checked();
       return res;
     }
-    team.sweep_pair();
-    done += 2;
-    since_check += 2;
+    const int passes = team.sweep_pair();
+    done += passes;
+    since_check += passes;
     if (plain > 0) {
-      plain -= 2;
+      plain -= passes;
       if ((since_check >= settings.check_every || done >= settings.max_iterations) && checked())
         return res;
       if (plain <= 0) {

@@ -46,6 +46,19 @@ namespace nlgs_detail {
   }
 }
 
+void blocked_sweep(SolverBody* bodies, SolverRow* rows, std::size_t begin, std::size_t end,
+                   bool forward, double omega, std::size_t block) {
+  const std::size_t size = end - begin;
+  const std::size_t blocks = std::max<std::size_t>(1, (size + block - 1) / block);
+  // Block i is [begin + size i / blocks, begin + size (i + 1) / blocks).
+  for (std::size_t j = 0; j < blocks; ++j) {
+    const std::size_t i = forward ? j : blocks - 1 - j;
+    const std::size_t lo = begin + size * i / blocks, hi = begin + size * (i + 1) / blocks;
+    sweep(bodies, rows, lo, hi, true, omega);
+    sweep(bodies, rows, lo, hi, false, omega);
+  }
+}
+
 }  // namespace nlgs_detail
 
 NlgsResult solve_nlgs(std::span<SolverBody> bodies, std::span<SolverRow> rows,
@@ -59,16 +72,20 @@ NlgsResult solve_nlgs(std::span<SolverBody> bodies, std::span<SolverRow> rows,
   SolverRow* row = rows.data();
   const std::size_t n = rows.size();
   const double omega = settings.relaxation;
-  int done = 0;
+  const bool blocked = nlgs_detail::sweeps_blocked(n, settings);
+  const auto block = static_cast<std::size_t>(settings.sweep_block_rows);
+  int done = 0;    // row passes
+  int sweeps = 0;  // sweeps taken: even ones go forward, odd ones backward
   while (true) {
-    const int block = std::min(settings.check_every, settings.max_iterations - done);
-    for (int s = 0; s < block; ++s, ++done) {
-      if ((done & 1) == 0) {
-        for (std::size_t k = 0; k < n; ++k)
-          visit(body, row[k], omega);
+    for (int since = 0; since < settings.check_every && done < settings.max_iterations; ++sweeps) {
+      const bool forward = (sweeps & 1) == 0;
+      // A blocked sweep is two passes; under the cap, a last single pass is an unblocked one.
+      if (blocked && settings.max_iterations - done >= 2) {
+        nlgs_detail::blocked_sweep(body, row, 0, n, forward, omega, block);
+        done += 2, since += 2;
       } else {
-        for (std::size_t k = n; k-- > 0;)
-          visit(body, row[k], omega);
+        nlgs_detail::sweep(body, row, 0, n, forward, omega);
+        done += 1, since += 1;
       }
     }
     res = nlgs_detail::check_all(body, rows, settings);

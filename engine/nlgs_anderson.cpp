@@ -11,17 +11,36 @@ namespace {
 class SerialTeam {
  public:
   SerialTeam(std::span<SolverBody> bodies, std::span<SolverRow> rows, const Settings& settings)
-      : bodies_(bodies), rows_(rows), omega_(settings.relaxation), settings_(settings) {}
+      : bodies_(bodies),
+        rows_(rows),
+        omega_(settings.relaxation),
+        block_(nlgs_detail::sweeps_blocked(rows.size(), settings)
+                   ? static_cast<std::size_t>(settings.sweep_block_rows)
+                   : 0),
+        settings_(settings) {}
 
   SolverBody* bodies() { return bodies_.data(); }
   SolverRow* rows() { return rows_.data(); }
 
-  void sweep_pair() {
-    nlgs_detail::sweep(bodies_.data(), rows_.data(), 0, rows_.size(), true, omega_);
-    nlgs_detail::sweep(bodies_.data(), rows_.data(), 0, rows_.size(), false, omega_);
+  // Blocked, the map is a blocked forward and a blocked backward sweep (four row passes), so
+  // it stays one symmetric map. Tried and not kept: the map as one blocked forward sweep (two
+  // passes, the mixing twice as often per pass): at 10 000 grains 500 passes and 0.321 s per
+  // step, against 578 and 0.291 s for this map (6 steps of bench/solver_variants).
+  int pair_passes() const { return block_ > 0 ? 4 : 2; }
+  int sweep_pair() {
+    if (block_ > 0) {
+      nlgs_detail::blocked_sweep(bodies_.data(), rows_.data(), 0, rows_.size(), true, omega_,
+                                 block_);
+      nlgs_detail::blocked_sweep(bodies_.data(), rows_.data(), 0, rows_.size(), false, omega_,
+                                 block_);
+    } else {
+      sweep_pass(true);
+      sweep_pass(false);
+    }
+    return pair_passes();
   }
-  void sweep_forward() {
-    nlgs_detail::sweep(bodies_.data(), rows_.data(), 0, rows_.size(), true, omega_);
+  void sweep_pass(bool forward) {
+    nlgs_detail::sweep(bodies_.data(), rows_.data(), 0, rows_.size(), forward, omega_);
   }
   template <class F>
   void own_rows(F&& f) {
@@ -38,6 +57,7 @@ class SerialTeam {
   std::span<SolverBody> bodies_;
   std::span<SolverRow> rows_;
   double omega_;
+  std::size_t block_;  // rows per block of a blocked sweep; 0 when unblocked
   const Settings& settings_;
 };
 

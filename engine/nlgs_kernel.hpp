@@ -63,6 +63,17 @@ inline void visit(SolverBody* bodies, SolverRow& r, double omega) {
 void sweep(SolverBody* bodies, SolverRow* rows, std::size_t begin, std::size_t end, bool forward,
            double omega);
 
+// The blocked sweep of rows [begin, end) (nlgs.hpp): cut into ceil(size / block) near-equal
+// consecutive blocks, each visited forward then backward before the next, the blocks in
+// ascending order when `forward` and descending otherwise. Two row passes.
+void blocked_sweep(SolverBody* bodies, SolverRow* rows, std::size_t begin, std::size_t end,
+                   bool forward, double omega, std::size_t block);
+
+// Whether a serial solve of `rows` rows sweeps in blocks (nlgs.hpp).
+inline bool sweeps_blocked(std::size_t rows, const Settings& settings) {
+  return settings.sweep_block_rows > 0 && rows > std::size_t(settings.sweep_block_rows);
+}
+
 // The sums of the convergence check (nlgs.hpp) over a range of rows. Partial sums of disjoint
 // ranges combine by add(); the serial solver takes one range, so its arithmetic is one chain.
 struct CheckSums {

@@ -56,11 +56,13 @@ class Member {
       phase(Strip, false);
     }
   }
-  void sweep_pair() {
+  int pair_passes() const { return 2; }
+  int sweep_pair() {
     sweep_once(true);
     sweep_once(false);
+    return 2;
   }
-  void sweep_forward() { sweep_once(true); }
+  void sweep_pass(bool forward) { sweep_once(forward); }
 
   // The rows this member sweeps: its strip, its interface and (member 0) the rest. After a
   // sweep each of them was last written by this member, so reading them needs no meeting.

@@ -19,6 +19,12 @@
 // accelerates is this symmetric sweep pair, its per-row passes are split like the sweep, and its
 // sums are combined in member order (anderson_iteration.hpp).
 //
+// The blocked schedule of the serial sweep (nlgs.hpp, Settings::sweep_block_rows) does not
+// apply here: each thread's strip is half the working set already, and blocking the strips was
+// no faster per sweep (10 000 grains on 2 threads: 5.26 against 5.23 ns of wall time per contact)
+// while the iteration needed more sweeps (4 000 grains, Anderson: 0.043 against 0.037 s per
+// step; 10 000 grains, NLGS: 1.01 against 0.93 s per step).
+//
 // For a given thread count the result is deterministic: the groups depend only on the
 // positions, and each group's order is the rows' order. It differs from the serial sweep (and
 // from another thread count) by the visiting order, i.e. within the solver tolerance.

@@ -67,6 +67,8 @@ void Settings::validate() const {
     refuse("solver", static_cast<int>(solver), "must be Nlgs or Anderson");
   if (anderson_memory < 1 || anderson_memory > 50)
     refuse("anderson_memory", anderson_memory, "must be in [1, 50]");
+  if (sweep_block_rows < 0)
+    refuse("sweep_block_rows", sweep_block_rows, "must be >= 0 (0 sweeps every row in turn)");
   if (!std::isfinite(gravity.x())) refuse("gravity.x", gravity.x(), "must be finite");
   if (!std::isfinite(gravity.y())) refuse("gravity.y", gravity.y(), "must be finite");
   if (!(alert_distance > 0.0) || !std::isfinite(alert_distance))

@@ -61,6 +61,11 @@ struct Settings {
   // The solve, and for ContactSolver::Anderson how many past iterates it mixes.
   ContactSolver solver = ContactSolver::Nlgs;
   int anderson_memory = 5;
+  // The blocked schedule of the serial sweeps (nlgs.hpp): a solve on one thread with more rows
+  // than this cuts them into blocks of at most this many and sweeps each block forward and
+  // backward before the next. 0 sweeps every row in turn. The partitioned solve on several
+  // threads does not block (nlgs_partitioned.hpp says why).
+  int sweep_block_rows = 4000;
 
   FrictionTable friction{0.4};
   Vec2 gravity{0.0, 0.0};

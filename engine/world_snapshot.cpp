@@ -19,7 +19,9 @@ namespace {
 constexpr char kMagic[8] = {'G', 'R', 'N', 'W', 'O', 'R', 'L', 'D'};
 // 3: the contact solver and the Anderson memory after the settings (2 is still read, as NLGS).
 // 4: the step report's unbalanced forces (3 and 2 are still read, with them at 0).
-constexpr std::uint32_t kVersion = 4;
+// 5: the blocked sweep's rows per block after the Anderson memory (4 and older are read with
+// 0, the schedule they were made with, so a loaded world goes on as it began).
+constexpr std::uint32_t kVersion = 5;
 
 // Types written as their bytes: trivially copyable ones, and Eigen's fixed 2-vector (two
 // doubles, whose copy constructor merely hides that).
@@ -147,6 +149,7 @@ void World::save(std::ostream& out) const {
   settings_fields(w, settings_);
   w.pod(settings_.solver);
   w.pod(settings_.anderson_memory);
+  w.pod(settings_.sweep_block_rows);
   const int n = settings_.friction.materials();
   w.pod(n);
   for (int a = 0; a < n; ++a)
@@ -183,8 +186,10 @@ World World::load(std::istream& in) {
   if (version >= 3) {
     r.pod(s.solver);
     r.pod(s.anderson_memory);
-    s.validate();
   }
+  s.sweep_block_rows = 0;
+  if (version >= 5) r.pod(s.sweep_block_rows);
+  if (version >= 3) s.validate();
   int n = 0;
   r.pod(n);
   if (n < 1 || n > 4096) throw std::runtime_error("world snapshot: corrupt friction table");

@@ -1,0 +1,233 @@
+// The blocked schedule of the serial sweeps (engine/nlgs.hpp, Settings::sweep_block_rows) solves
+// the problem the unblocked sweeps solve: the same check passed, forces as close to a tight
+// reference, the same motion when converged tightly, deterministically, with the sweep cap
+// counted in row passes; a solve no larger than a block, and the partitioned solve on two
+// threads, are swept exactly as without blocks. The scene is small (about 600 contacts), with
+// blocks of 150 rows, so the blocks are really used.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/box_scene.hpp"
+#include "engine/world.hpp"
+#include "tests/support/world_motion.hpp"
+
+namespace granular {
+namespace {
+
+// A dense packing of elongated grains (lambda 1 to 3) settled under gravity between a fixed
+// floor and a top wall free in y, periodic in x; its snapshot, built once.
+const std::string& settled() {
+  static const std::string bytes = [] {
+    Settings s;
+    s.time_step = 2e-3;
+    s.tolerance = 1.666e-4;
+    s.gravity = Vec2(0.0, -1.0);
+    BoxSceneOptions o;
+    o.grains = 300;
+    o.aspect = 3.0;
+    o.lambda_max = 3.0;
+    o.wall_mass_ratio = 0.05;
+    o.seed = 11;
+    BoxScene scene = build_box_scene(o, s);
+    for (int k = 0; k < 1200; ++k)
+      scene.world.step();
+    std::ostringstream out;
+    scene.world.save(out);
+    return out.str();
+  }();
+  return bytes;
+}
+
+struct Solve {
+  ContactSolver solver = ContactSolver::Nlgs;
+  int block = 0;
+  int threads = 1;
+  double tolerance = 1.666e-4;
+  int cap = 1000000;
+};
+
+World load(const Solve& o) {
+  std::istringstream in(settled());
+  World w = World::load(in);
+  Settings s = w.settings();
+  s.solver = o.solver;
+  s.sweep_block_rows = o.block;
+  s.tolerance = o.tolerance;
+  s.max_iterations = o.cap;
+  w.set_settings(s);
+  w.set_threads(o.threads);
+  return w;
+}
+
+// RMS of the force differences over the RMS force, contact by contact.
+double force_error(const std::vector<ContactRecord>& got, const std::vector<ContactRecord>& ref) {
+  EXPECT_EQ(got.size(), ref.size());
+  double d2 = 0.0, f2 = 0.0;
+  for (std::size_t i = 0; i < std::min(got.size(), ref.size()); ++i) {
+    EXPECT_EQ(got[i].a, ref[i].a);
+    EXPECT_EQ(got[i].b, ref[i].b);
+    d2 += std::pow(got[i].fn - ref[i].fn, 2) + std::pow(got[i].ft - ref[i].ft, 2);
+    f2 += ref[i].fn * ref[i].fn + ref[i].ft * ref[i].ft;
+  }
+  return std::sqrt(d2 / f2);
+}
+
+double velocity_error(const World& got, const World& want) {
+  const BodyTable& g = got.bodies();
+  const BodyTable& w = want.bodies();
+  double d2 = 0.0, v2 = 0.0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    d2 += (g.velocity[i] - w.velocity[i]).squaredNorm();
+    v2 += w.velocity[i].squaredNorm();
+  }
+  return std::sqrt(d2 / v2);
+}
+
+std::vector<ContactRecord> forces(const World& w) {
+  std::vector<ContactRecord> out;
+  w.contact_records(out);
+  return out;
+}
+
+const char* name(const Solve& o) {
+  return o.solver == ContactSolver::Nlgs
+             ? (o.threads == 1 ? "nlgs, 1 thread" : "nlgs, 2 threads")
+             : (o.threads == 1 ? "anderson, 1 thread" : "anderson, 2 threads");
+}
+
+// Both solvers on one thread (the blocked schedule), or on one and on two.
+std::vector<Solve> every_solve(int block, bool two_threads = false) {
+  std::vector<Solve> out;
+  for (const ContactSolver solver : {ContactSolver::Nlgs, ContactSolver::Anderson}) {
+    out.push_back({solver, block, 1});
+    if (two_threads) out.push_back({solver, block, 2});
+  }
+  return out;
+}
+
+TEST(BlockedSweep, OneStepMatchesATightReferenceAsCloselyAsTheUnblockedSweep) {
+  World reference = load({ContactSolver::Anderson, 0, 1, 1e-10});
+  ASSERT_TRUE(reference.step().converged);
+  const std::vector<ContactRecord> ref = forces(reference);
+  ASSERT_GT(ref.size(), 500u);  // blocks of 150 rows: several per solve, and per strip
+  for (const Solve& blocked : every_solve(150)) {
+    Solve plain = blocked;
+    plain.block = 0;
+    World a = load(plain), b = load(blocked);
+    const StepReport ra = a.step(), rb = b.step();
+    ASSERT_TRUE(ra.converged) << name(plain);
+    ASSERT_TRUE(rb.converged) << name(blocked);
+    EXPECT_LT(rb.residual, 1.666e-4) << name(blocked);  // the same check, passed
+    // A blocked sweep is two row passes, and the count is in passes: even for NLGS, whose
+    // unblocked count is a multiple of the check interval.
+    EXPECT_EQ(rb.iterations % 2, 0) << name(blocked);
+    const std::vector<ContactRecord> fa = forces(a), fb = forces(b);
+    const double ea = force_error(fa, ref), eb = force_error(fb, ref);
+    std::printf("%-20s sweeps unblocked %5d, blocked %5d; force error %.3g, %.3g\n", name(blocked),
+                ra.iterations, rb.iterations, ea, eb);
+    EXPECT_LT(eb, 2.0 * ea + 1e-3) << name(blocked);
+    // The order of the visits differs, so the iterates do.
+    EXPECT_GT(force_error(fb, fa), 0.0) << name(blocked) << ": the blocks were not used";
+    for (const ContactRecord& c : fb) {
+      EXPECT_GE(c.fn, 0.0);
+      EXPECT_LE(std::abs(c.ft), 0.4 * c.fn * (1.0 + 1e-12) + 1e-15);
+    }
+  }
+}
+
+// Converged tightly, the blocked solve reaches the reference's motion (the velocities are
+// unique; the forces of a hyperstatic network are not).
+TEST(BlockedSweep, ATightToleranceReachesTheSameMotion) {
+  World reference = load({ContactSolver::Anderson, 0, 1, 1e-10});
+  ASSERT_TRUE(reference.step().converged);
+  for (const Solve& blocked :
+       {Solve{ContactSolver::Nlgs, 150, 1, 1e-9}, Solve{ContactSolver::Anderson, 150, 1, 1e-9}}) {
+    World w = load(blocked);
+    ASSERT_TRUE(w.step().converged) << name(blocked);
+    EXPECT_LT(velocity_error(w, reference), 1e-6) << name(blocked);
+  }
+}
+
+TEST(BlockedSweep, RunsAreDeterministicAndStayConverged) {
+  for (const Solve& blocked : every_solve(150)) {
+    auto run = [&] {
+      World w = load({blocked.solver, blocked.block, blocked.threads, 1.666e-4, 10000});
+      std::int64_t sweeps = 0;
+      for (int k = 0; k < 8; ++k) {
+        const StepReport r = w.step();
+        EXPECT_TRUE(r.converged) << name(blocked) << ", step " << k;
+        sweeps += r.iterations;
+      }
+      return std::make_pair(testing::motion_bytes(w), sweeps);
+    };
+    const auto first = run(), second = run();
+    EXPECT_EQ(first.second, second.second) << name(blocked);
+    EXPECT_TRUE(first.first == second.first) << name(blocked) << ": two runs differ";
+  }
+}
+
+// A solve with no more rows than a block is swept exactly as without blocks, bit for bit, and so
+// is a partitioned one, whatever the block.
+TEST(BlockedSweep, ASolveNoLargerThanABlockAndAPartitionedOneAreUnchanged) {
+  std::vector<Solve> cases = every_solve(100000);
+  for (Solve s : every_solve(150, true))
+    if (s.threads == 2) cases.push_back(s);
+  for (const Solve& big : cases) {
+    Solve plain = big;
+    plain.block = 0;
+    World a = load(plain), b = load(big);
+    for (int k = 0; k < 3; ++k) {
+      const StepReport ra = a.step(), rb = b.step();
+      EXPECT_EQ(ra.iterations, rb.iterations) << name(big);
+    }
+    EXPECT_TRUE(testing::motion_bytes(a) == testing::motion_bytes(b)) << name(big);
+  }
+}
+
+// The cap counts row passes and is never exceeded, odd or even, by either solver.
+TEST(BlockedSweep, TheSweepCapIsKeptInRowPasses) {
+  for (const int cap : {1, 2, 3, 5, 7, 12}) {
+    for (Solve blocked : every_solve(150, true)) {
+      blocked.tolerance = 1e-14;
+      blocked.cap = cap;
+      World w = load(blocked);
+      const StepReport r = w.step();
+      EXPECT_FALSE(r.converged) << name(blocked) << ", cap " << cap;
+      EXPECT_EQ(r.iterations, cap) << name(blocked) << ", cap " << cap;
+    }
+  }
+}
+
+TEST(BlockedSweep, TheBlockSizeTravelsWithSnapshotsAndIsValidated) {
+  World w = load({ContactSolver::Anderson, 150, 1});
+  std::ostringstream out;
+  w.save(out);
+  std::istringstream in(out.str());
+  EXPECT_EQ(World::load(in).settings().sweep_block_rows, 150);
+  // A snapshot written before the schedule existed goes on unblocked, as it began.
+  const std::string path =
+      std::string(GRANULAR_SOURCE_DIR) + "/tests/engine/data/anderson_cycle.snapshot";
+  std::ifstream old(path, std::ios::binary);
+  ASSERT_TRUE(old) << path;
+  EXPECT_EQ(World::load(old).settings().sweep_block_rows, 0);
+
+  Settings s;
+  EXPECT_GT(s.sweep_block_rows, 0);  // new runs sweep in blocks
+  s.sweep_block_rows = -1;
+  try {
+    s.validate();
+    ADD_FAILURE() << "a negative block size was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep_block_rows"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("-1"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace granular
