@@ -1,8 +1,11 @@
 # The command-line client `granular` (docs/client.md): all of its logic in the library
 # granular_client_lib, so that tests/client/ tests it; main.cpp only parses and dispatches.
 add_library(granular_client_lib STATIC
+  campaign_command.cpp
   connection.cpp
   frame_commands.cpp
+  output_file.cpp
+  report_command.cpp
   result_commands.cpp
   rpc_error.cpp
   safe_output.cpp
@@ -12,7 +15,7 @@ add_library(granular_client_lib STATIC
 )
 target_include_directories(granular_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granular_client_lib
-  PUBLIC granular_study granular_service_proto granular_access gRPC::grpc++ CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC granular_study granular_report granular_service_proto granular_access gRPC::grpc++ CLI11::CLI11 nlohmann_json::nlohmann_json
          spdlog::spdlog
 )
 target_compile_options(granular_client_lib PRIVATE ${GRANULAR_WARNINGS})

@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "client/output_file.hpp"
 #include "client/rpc_error.hpp"
 #include "client/table.hpp"
 
@@ -97,19 +98,8 @@ int get_picture(Connection& connection, const PictureArgs& args, std::ostream& o
     if (!out) throw ClientError(kExitFailure, "cannot write the picture to stdout");
     return 0;
   }
-  // Through a temporary and a rename, so a failed write never leaves half a picture.
   const std::filesystem::path path(args.output);
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    if (!file) throw ClientError(kExitFailure, "cannot write " + tmp.string());
-    file << response.svg();
-    file.flush();
-    if (!file) throw ClientError(kExitFailure, "cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw ClientError(kExitFailure, "cannot write " + path.string() + ": " + ec.message());
+  write_output_file(path, response.svg());
   err << "wrote " << path.string() << '\n';
   return 0;
 }

@@ -13,9 +13,11 @@
 #include <iostream>
 #include <optional>
 
+#include "client/campaign_command.hpp"
 #include "client/command.hpp"
 #include "client/connection.hpp"
 #include "client/frame_commands.hpp"
+#include "client/report_command.hpp"
 #include "client/result_commands.hpp"
 #include "client/rpc_error.hpp"
 #include "client/safe_output.hpp"
@@ -55,6 +57,8 @@ int main(int argc, char** argv) {
   register_watch_command(app, commands);
   register_result_commands(app, commands);
   register_frame_commands(app, commands);
+  register_campaign_command(app, commands);
+  register_report_command(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -4,6 +4,7 @@ add_library(granular_picture STATIC
   frame_picture.cpp
   pareto_plot.cpp
   polar_plot.cpp
+  xy_plot.cpp
   svg_writer.cpp
 )
 target_link_libraries(granular_picture PUBLIC granular_analysis)

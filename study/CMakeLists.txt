@@ -2,6 +2,7 @@
 # canonical run hash; and a run's time-series rows as the service's messages (metric_row.hpp).
 add_library(granular_study STATIC
   sha256.cpp
+  paper_campaign.cpp
   study_json.cpp
   study_runs.cpp
   study_validation.cpp

@@ -25,6 +25,8 @@ granular_unit_tests(picture granular_picture granular_protocol tinyxml2::tinyxml
 granular_unit_tests(protocol granular_protocol)
 target_compile_definitions(protocol_test PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 granular_unit_tests(study granular_study)
+# The report parses its SVG as XML, like the pictures' tests.
+granular_unit_tests(report granular_report tinyxml2::tinyxml2)
 granular_unit_tests(db granular_db)
 granular_unit_tests(archive granular_archive granular_protocol)
 # The VTK export's tests parse its XML; the read-back with VTK's own Python readers follows below.

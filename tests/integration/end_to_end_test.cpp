@@ -73,6 +73,34 @@ TEST_F(EndToEndTest, TinyStudyRunsThroughTheCli) {
   EXPECT_EQ(table["results"][0]["sizeSpan"].get<double>(), 0.0);
   EXPECT_EQ(table["results"][1]["sizeSpan"].get<double>(), 0.5);
 
+  // The report of the study: every figure's files, and the CSV holds the served values.
+  {
+    const fs::path report = dir() / "report";
+    const CliResult reported = cli({"report", study_id, "--out", report.string()});
+    ASSERT_EQ(reported.exit_code, 0) << reported.err;
+    EXPECT_NE(reported.out.find("case A: q/p decreases with S"), std::string::npos) << reported.out;
+    EXPECT_NE(read_text(report / "report.html").find("<svg"), std::string::npos);
+    for (const char* id : {"solid_fraction", "q_over_p", "coordination", "floating_fraction"}) {
+      EXPECT_NE(read_text(report / (std::string(id) + ".svg")).find("class=\"marker\""),
+                std::string::npos)
+          << id;
+      EXPECT_FALSE(read_text(report / (std::string(id) + ".csv")).empty()) << id;
+    }
+    std::istringstream csv(read_text(report / "q_over_p.csv"));
+    std::string line;
+    std::getline(csv, line);  // the header
+    for (std::size_t i = 0; i < 2; ++i) {
+      ASSERT_TRUE(std::getline(csv, line)) << read_text(report / "q_over_p.csv");
+      // case,size_span,runs,mean,error: one seed, so the mean is the run's, to the last bit.
+      std::vector<std::string> cells;
+      std::istringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');)
+        cells.push_back(cell);
+      ASSERT_EQ(cells.size(), 5u) << line;
+      EXPECT_EQ(std::stod(cells[3]), table["results"][i]["qOverP"]["mean"].get<double>()) << line;
+    }
+  }
+
   // The service's numbers are those of the same study run without it: the runs are
   // deterministic, so the steady state of `granular-worker run` must match to the last bit,
   // whichever worker ran which run and however the leases went.

@@ -1,0 +1,156 @@
+#include "client/report_command.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <memory>
+#include <ostream>
+#include <set>
+#include <stdexcept>
+
+#include "client/output_file.hpp"
+#include "client/result_commands.hpp"
+#include "client/rpc_error.hpp"
+#include "client/table.hpp"
+#include "report/html_report.hpp"
+#include "report/steady_figures.hpp"
+
+namespace granular::client {
+
+namespace v1 = granular::v1;
+namespace fs = std::filesystem;
+
+namespace {
+
+v1::StudyRecord fetch_study(Connection& connection, const std::string& id) {
+  v1::GetStudyRequest request;
+  request.set_id(id);
+  grpc::ClientContext context;
+  connection.prepare_unary(context);
+  v1::StudyRecord study;
+  check(connection.stub().GetStudy(&context, request, &study));
+  return study;
+}
+
+report::MeanStd mean_std(const v1::MeanStd& m) {
+  return {m.mean(), m.std()};
+}
+
+std::string now_text() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%d %H:%M UTC", &tm);
+  return text;
+}
+
+// What one study's runs ran with, in a line.
+std::string settings_line(const v1::StudyRecord& record) {
+  const v1::Study& s = record.study();
+  return record.id() + ": " + std::to_string(s.particles()) + " grains, lambda " +
+         fixed(s.lambda_min(), 1) + " to " + fixed(s.lambda_max(), 1) + ", friction " +
+         fixed(s.friction(), 2) + " (walls " + fixed(s.wall_friction(), 2) + "), I " +
+         fixed(s.inertial_number(), 4) + ", shear to " + fixed(s.target_strain(), 2) + ", dt " +
+         fixed(s.solver().time_step(), 4) + ", tolerance " + fixed(s.solver().tolerance(), 7) +
+         ", solver " + s.solver().method() + ", " + std::to_string(s.seeds_size()) +
+         (s.seeds_size() == 1 ? " seed" : " seeds");
+}
+
+}  // namespace
+
+int write_report(Connection& connection, const ReportArgs& args, std::ostream& out,
+                 std::ostream& err) {
+  std::vector<report::RunSteady> runs;
+  report::ReportContext context;
+  context.title = args.title;
+  context.generated = now_text();
+  std::set<std::string> windows;
+  int pending = 0;
+  int min_rows = std::numeric_limits<int>::max(), max_rows = 0;
+  for (const std::string& id : args.studies) {
+    // The stored study has every default filled in (study/study_runs.hpp, with_defaults).
+    const v1::StudyRecord record = fetch_study(connection, id);
+    const v1::GetResultsResponse results = fetch_results(connection, id);
+    const v1::Study& study = record.study();
+    if (study.case_() != v1::Study::A && study.case_() != v1::Study::B)
+      throw ClientError(kExitBadRequest, "study " + id + " is of case " + case_name(study.case_()) +
+                                             ": the report compares cases A and B");
+    context.studies.push_back(
+        id + " \"" + study.name() + "\": " + std::to_string(results.results_size()) +
+        " runs with a result, " + std::to_string(results.pending_size()) + " without");
+    context.settings.push_back(settings_line(record));
+    pending += results.pending_size();
+    for (const v1::RunResult& r : results.results()) {
+      report::RunSteady run;
+      // The study's case: a case-B study's S = 0 run is case A's run (study/study_runs.hpp).
+      run.shape_case = study.case_() == v1::Study::A ? ShapeCase::A : ShapeCase::B;
+      run.size_span = r.size_span();
+      run.seed = r.seed();
+      run.run_id = r.run_id();
+      run.solid_fraction = mean_std(r.solid_fraction());
+      run.q_over_p = mean_std(r.q_over_p());
+      run.coordination = mean_std(r.coordination());
+      run.floating_fraction = mean_std(r.floating_fraction());
+      runs.push_back(run);
+      windows.insert("steady window: from strain " + fixed(r.from_strain(), 3) +
+                     " to the end of the shear (its last 20 %)");
+      min_rows = std::min(min_rows, r.rows());
+      max_rows = std::max(max_rows, r.rows());
+    }
+  }
+  for (const std::string& w : windows)
+    context.settings.push_back(w);
+  if (!runs.empty())
+    context.settings.push_back(
+        "rows of the time series in a run's window: " + std::to_string(min_rows) +
+        (max_rows > min_rows ? " to " + std::to_string(max_rows) : std::string()));
+  if (pending > 0)
+    err << pending
+        << (pending == 1 ? " run has no result yet and is" : " runs have no result yet and are")
+        << " left out of the report\n";
+
+  std::vector<report::Figure> figures;
+  try {
+    figures = report::steady_figures(runs);
+  } catch (const std::invalid_argument& e) {
+    throw ClientError(kExitBadRequest, e.what());
+  }
+  const fs::path dir(args.out);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw ClientError(kExitFailure, "cannot create " + dir.string() + ": " + ec.message());
+  for (const report::Figure& f : figures) {
+    write_output_file(dir / (f.id + ".svg"), f.svg);
+    write_output_file(dir / (f.id + ".csv"), f.csv);
+  }
+  write_output_file(dir / "report.html", report::report_html(context, figures));
+
+  Table table({{"FIGURE"}, {"THE PAPER"}, {"THESE RUNS"}, {"WHY"}});
+  for (const report::Figure& f : figures)
+    for (const report::TrendCheck& t : f.trends)
+      table.add_row({f.id, t.claim, report::to_string(t.verdict), t.detail});
+  out << table.render() << "wrote " << (dir / "report.html").string() << " and "
+      << 2 * figures.size() << " figure files\n"
+      << std::flush;
+  return 0;
+}
+
+void register_report_command(CLI::App& app, Commands& commands) {
+  auto args = std::make_shared<ReportArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "report", "Figures of the studies' steady states against S, checked against the paper");
+  sub->add_option("STUDY", args->studies, "Studies (st-...), e.g. the ids campaign printed")
+      ->required();
+  sub->add_option("--out", args->out, "Folder for report.html and each figure's SVG and CSV")
+      ->required();
+  sub->add_option("--title", args->title, "Title of the report");
+  commands.push_back({sub, [args](Connection& c, std::ostream& out, std::ostream& err) {
+                        return write_report(c, *args, out, err);
+                      }});
+}
+
+}  // namespace granular::client

@@ -1,0 +1,27 @@
+// `granular report STUDY... --out DIR`: the studies' results as figures against the size span,
+// with the paper's stated values and trend checks (report/), written as one self-contained
+// HTML file and the SVG and CSV of every figure (docs/campaign.md).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "client/command.hpp"
+#include "client/connection.hpp"
+
+namespace granular::client {
+
+struct ReportArgs {
+  std::vector<std::string> studies;
+  std::string out;  // folder, created when missing
+  std::string title = "granular report";
+};
+
+int write_report(Connection& connection, const ReportArgs& args, std::ostream& out,
+                 std::ostream& err);
+
+void register_report_command(CLI::App& app, Commands& commands);
+
+}  // namespace granular::client

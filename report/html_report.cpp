@@ -1,0 +1,61 @@
+#include "report/html_report.hpp"
+
+#include "picture/svg_writer.hpp"
+
+namespace granular::report {
+
+namespace {
+
+std::string esc(const std::string& text) {
+  return svg::escape_text(text);
+}
+
+// The SVG document without anything before its root element, to be placed inline.
+std::string inline_svg(const std::string& doc) {
+  const std::size_t at = doc.find("<svg");
+  return at == std::string::npos ? doc : doc.substr(at);
+}
+
+}  // namespace
+
+std::string report_html(const ReportContext& context, const std::vector<Figure>& figures) {
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
+       esc(context.title) + "</title>\n";
+  h += "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;"
+       "color:#222}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid "
+       "#ccc;padding:0.25em 0.6em;text-align:left;vertical-align:top}.reproduced,.agrees{color:"
+       "#1e7b34}.contrary,.differs{color:#b03a2e}.not-resolved{color:#8a6d00}figure{margin:1.5em "
+       "0}</style>\n</head>\n<body>\n";
+  h += "<h1>" + esc(context.title) + "</h1>\n";
+  if (!context.generated.empty()) h += "<p>Generated " + esc(context.generated) + ".</p>\n";
+  h += "<h2>Studies</h2>\n<ul>\n";
+  for (const std::string& s : context.studies)
+    h += "<li>" + esc(s) + "</li>\n";
+  h += "</ul>\n<h2>Settings</h2>\n<ul>\n";
+  for (const std::string& s : context.settings)
+    h += "<li>" + esc(s) + "</li>\n";
+  h += "</ul>\n";
+  // The verdicts first, all figures together.
+  h += "<h2>Trends of the paper</h2>\n<table class=\"trends\">\n"
+       "<tr><th>figure</th><th>the paper</th><th>these runs</th><th>why</th></tr>\n";
+  for (const Figure& f : figures)
+    for (const TrendCheck& t : f.trends) {
+      std::string cls = to_string(t.verdict);
+      for (char& c : cls)
+        if (c == ' ') c = '-';
+      h += "<tr><td>" + esc(f.id) + "</td><td>" + esc(t.claim) + "</td><td class=\"" + cls + "\">" +
+           esc(to_string(t.verdict)) + "</td><td>" + esc(t.detail) + "</td></tr>\n";
+    }
+  h += "</table>\n";
+  for (const Figure& f : figures) {
+    h += "<figure id=\"" + esc(f.id) + "\">\n" + inline_svg(f.svg) + "\n<figcaption>" +
+         esc(f.title) + ". " + esc(f.error_kind) +
+         ". Diamonds: the paper's stated values. Data: <a href=\"" + esc(f.id) + ".csv\">" +
+         esc(f.id) + ".csv</a>.</figcaption>\n</figure>\n";
+  }
+  h += "</body>\n</html>\n";
+  return h;
+}
+
+}  // namespace granular::report

@@ -1,0 +1,47 @@
+// The paper's campaign as studies (docs/campaign.md): both size-shape correlations (case A,
+// large grains elongated; case B, large grains round) over the size spans S = 0, 0.1, ..., 0.9,
+// elongations lambda 1 to 5, friction 0.4 between grains and with the glued walls, simple shear
+// at the inertial number under the pressure 1.
+//
+// Two scales:
+//   full     the paper's: 10 000 grains at every S, I = 1e-3, gamma = 4 (400 %); one study
+//            per case;
+//   reduced  the same campaign, small enough for a 2-core machine: I = 1e-2, gamma = 1 (100 %),
+//            and at each S the fewest grains that validation accepts for it
+//            (sample_scale's min_particles, protocol/sample.hpp), but at least
+//            kReducedMinParticles. Case A's longest grains grow with S, so it needs 300 grains
+//            up to S = 0.5 and 2 220 at S = 0.9; the spans that need the same count share one
+//            study.
+// A study holds one particle count for all of its spans, so a scale gives one study per case
+// and per count, in order of case then S. Case B at S = 0 is case A's run (study_runs.hpp),
+// so the service computes it once for both.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "granular/v1/study.pb.h"
+
+namespace granular {
+
+enum class CampaignScale : unsigned char { Reduced, Full };
+
+// "reduced" or "full", and back; parse throws std::invalid_argument naming the text.
+const char* to_string(CampaignScale scale);
+CampaignScale parse_campaign_scale(std::string_view text);
+
+inline constexpr int kReducedMinParticles = 300;
+inline constexpr int kFullParticles = 10000;
+
+struct CampaignOptions {
+  CampaignScale scale = CampaignScale::Reduced;
+  int seeds = 1;  // seeds 1..seeds of every S; in [1, 1000]
+};
+
+// The studies of the paper's campaign, every field set (nothing is left to the defaults, so a
+// later change of a default does not change the campaign). Each one passes validate_study.
+// Throws std::invalid_argument for seeds out of range.
+std::vector<granular::v1::Study> paper_campaign(const CampaignOptions& options);
+
+}  // namespace granular
