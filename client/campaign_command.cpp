@@ -33,7 +33,7 @@ std::string campaign_request_id(const std::string& study_json) {
 }
 
 int submit_campaign(Connection& connection, const CampaignArgs& args, std::ostream& out,
-                    std::ostream& err) {
+                    std::ostream&) {
   std::vector<v1::Study> studies;
   try {
     studies = paper_campaign(args.options);
@@ -68,11 +68,14 @@ int submit_campaign(Connection& connection, const CampaignArgs& args, std::ostre
       answer.push_back({{"id", record.id()},
                         {"name", study.name()},
                         {"existed", response.existed()},
+                        {"state", state_name(record.state())},
                         {"runs", runs}});
     } else {
       table.add_row({record.id(), study.name(), spans_text(study),
                      std::to_string(study.particles()), std::to_string(runs),
-                     response.existed() ? "submitted before: nothing new" : "submitted"});
+                     response.existed()
+                         ? "submitted before: nothing new (" + state_name(record.state()) + ")"
+                         : std::string("submitted")});
     }
   }
   if (args.json) {
@@ -84,7 +87,6 @@ int submit_campaign(Connection& connection, const CampaignArgs& args, std::ostre
           << "watch STUDY, then granular results STUDY\n";
   }
   out << std::flush;
-  (void)err;
   return 0;
 }
 
@@ -100,7 +102,13 @@ void register_campaign_command(CLI::App& app, Commands& commands) {
   paper
       ->add_option_function<std::string>(
           "--scale",
-          [args](const std::string& text) { args->options.scale = parse_campaign_scale(text); },
+          [args](const std::string& text) {
+            try {
+              args->options.scale = parse_campaign_scale(text);
+            } catch (const std::invalid_argument& e) {
+              throw CLI::ValidationError("--scale", e.what());
+            }
+          },
           "reduced (I 1e-2, 100 % strain, the fewest grains each S allows, at least 300) or "
           "full (10 000 grains, I 1e-3, 400 %); default reduced")
       ->check(CLI::IsMember({"reduced", "full"}));

@@ -25,16 +25,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-v1::StudyRecord fetch_study(Connection& connection, const std::string& id) {
-  v1::GetStudyRequest request;
-  request.set_id(id);
-  grpc::ClientContext context;
-  connection.prepare_unary(context);
-  v1::StudyRecord study;
-  check(connection.stub().GetStudy(&context, request, &study));
-  return study;
-}
-
 report::MeanStd mean_std(const v1::MeanStd& m) {
   return {m.mean(), m.std()};
 }
@@ -71,7 +61,9 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
   std::set<std::string> windows;
   int pending = 0;
   int min_rows = std::numeric_limits<int>::max(), max_rows = 0;
+  std::set<std::string> seen;
   for (const std::string& id : args.studies) {
+    if (!seen.insert(id).second) continue;  // a study named twice counts once
     // The stored study has every default filled in (study/study_runs.hpp, with_defaults).
     const v1::StudyRecord record = fetch_study(connection, id);
     const v1::GetResultsResponse results = fetch_results(connection, id);
@@ -110,7 +102,8 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
         (max_rows > min_rows ? " to " + std::to_string(max_rows) : std::string()));
   if (pending > 0)
     err << pending
-        << (pending == 1 ? " run has no result yet and is" : " runs have no result yet and are")
+        << (pending == 1 ? " run has no result (queued, running, failed or cancelled) and is"
+                         : " runs have no result (queued, running, failed or cancelled) and are")
         << " left out of the report\n";
 
   std::vector<report::Figure> figures;
@@ -127,7 +120,15 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
     write_output_file(dir / (f.id + ".svg"), f.svg);
     write_output_file(dir / (f.id + ".csv"), f.csv);
   }
-  write_output_file(dir / "report.html", report::report_html(context, figures));
+  std::string html;
+  try {
+    html = report::report_html(context, figures);
+  } catch (const std::invalid_argument& e) {
+    // A title or a study name that HTML cannot carry (not UTF-8, a control character).
+    throw ClientError(kExitBadRequest,
+                      "the report's title or a study's name: " + std::string(e.what()));
+  }
+  write_output_file(dir / "report.html", html);
 
   Table table({{"FIGURE"}, {"THE PAPER"}, {"THESE RUNS"}, {"WHY"}});
   for (const report::Figure& f : figures)

@@ -45,6 +45,16 @@ std::string note(const v1::RunResult& r) {
 
 }  // namespace
 
+v1::StudyRecord fetch_study(Connection& connection, const std::string& study_id) {
+  v1::GetStudyRequest request;
+  request.set_id(study_id);
+  grpc::ClientContext context;
+  connection.prepare_unary(context);
+  v1::StudyRecord study;
+  check(connection.stub().GetStudy(&context, request, &study));
+  return study;
+}
+
 v1::GetResultsResponse fetch_results(Connection& connection, const std::string& study_id) {
   v1::GetResultsRequest request;
   request.set_study_id(study_id);

@@ -26,6 +26,8 @@ struct SeriesArgs {
 };
 
 granular::v1::GetResultsResponse fetch_results(Connection& connection, const std::string& study_id);
+// The stored study (every default filled in), by GetStudy.
+granular::v1::StudyRecord fetch_study(Connection& connection, const std::string& study_id);
 
 // The steady-state table: case, S, seed, ν, q/p, Z, c0 as "mean ± std", then the pending runs.
 std::string render_results_table(const granular::v1::GetResultsResponse& results);

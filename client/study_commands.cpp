@@ -245,12 +245,7 @@ int list_studies(Connection& connection, const ListArgs& args, std::ostream& out
 
 int show_record(Connection& connection, const ShowArgs& args, std::ostream& out, std::ostream&) {
   if (args.id.rfind("st-", 0) == 0) {
-    v1::GetStudyRequest request;
-    request.set_id(args.id);
-    grpc::ClientContext context;
-    connection.prepare_unary(context);
-    v1::StudyRecord study;
-    check(connection.stub().GetStudy(&context, request, &study));
+    const v1::StudyRecord study = fetch_study(connection, args.id);
     const std::vector<v1::RunRecord> runs = all_runs(connection, args.id);
     if (args.json) {
       json doc{{"study", as_json(study)}, {"runs", json::array()}};

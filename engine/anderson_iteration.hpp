@@ -81,7 +81,8 @@ void mix(SolverBody* bodies, SolverRow* rows, std::size_t lo, std::size_t hi, Ve
 bool least_squares(const double* kept, int stored, int memory, double* rhs, double* work);
 
 // A stall: kStallChecks checks in a row without lowering the best residual of the step by the
-// factor kStallGain. Then kPlainSweeps plain symmetric sweeps, and the acceleration starts
+// factor kStallGain. Then kPlainSweeps row passes of plain symmetric sweeps (blocked ones for a
+// blocked solve: nlgs.hpp), and the acceleration starts
 // again from an empty history. Restarts alone do not rule out a cycle: on a 60-grain sheared
 // sample (tests/engine/data/anderson_cycle.snapshot) the iteration settled on a cycle of 80
 // sweeps, its residual between 1 600 and 29 000 times the tolerance, to the cap of 10 000

@@ -7,18 +7,20 @@
 // deterministic.
 //
 // The blocked schedule of the serial solves (Settings::sweep_block_rows, docs/performance.md,
-// "Engine"). On one thread a visit costs 9-10 ns while the rows and bodies a sweep touches fit in the core's
-// cache (up to about 9 000 rows here), and 19 ns at 23 000 rows, where every visit waits for
-// memory. So a solve with more rows than a block cuts them into near-equal consecutive blocks
-// of at most sweep_block_rows, and a sweep takes each block forward and then backward before
-// the next one: the second pass over a block finds its rows and bodies in cache. The blocks go
-// in ascending order on a forward sweep and in descending order on a backward one, so two
-// sweeps make a symmetric pair, as without blocks. Every row is visited twice per blocked
-// sweep, and the sweeps reported (NlgsResult::iterations, Settings::max_iterations,
-// check_every) count row passes: a blocked sweep is two of them. The local problems and the
-// convergence check are the same; only the order of the visits differs, so the impulses agree
-// with the unblocked ones within the tolerance. A solve with no more rows than a block sweeps
-// exactly as without blocks.
+// "Engine"). On one thread a visit costs 9-10 ns while the rows and bodies a sweep touches fit
+// in the core's cache (up to about 9 000 rows here), and 19 ns at 23 000 rows, where every
+// visit waits for memory. So a solve with more rows than a block cuts them into near-equal
+// consecutive blocks of at most sweep_block_rows, and a sweep takes each block forward and
+// then backward before the next one: the second pass over a block finds its rows and bodies in
+// cache. The blocks go in ascending order on a forward sweep and in descending order on a
+// backward one, so two sweeps make a symmetric pair, as without blocks. Every row is visited
+// twice per blocked sweep, and the sweeps reported (NlgsResult::iterations,
+// Settings::max_iterations) count row passes: a blocked sweep is two of them. The check comes
+// after at least check_every passes, rounded up to whole sweeps (for the Anderson solve, to
+// whole maps: four passes blocked). The local problems and the convergence check are the
+// same; only the order of the visits differs, so the impulses agree with the unblocked ones
+// within the tolerance. A solve with no more rows than a block sweeps exactly as without
+// blocks.
 //
 // Unknowns and the gap term. Detection runs at the mid-step configuration q_m = q + (1 - theta)
 // dt v_start (world.hpp) and the step ends at q_m + theta dt v_end, so the gap at the end of

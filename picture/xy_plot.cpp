@@ -65,9 +65,11 @@ std::string xy_plot_svg(const std::vector<XySeries>& series,
   }
   if (!std::isfinite(x0)) x0 = 0.0, x1 = 1.0, y0 = 0.0, y1 = 1.0;  // series without points
   // Margins: 5 % of the span, or of the value when the span is zero.
+  // At least a millionth of the values' size too, so that ticks always advance.
   auto widen = [](double& lo, double& hi) {
-    double pad = 0.05 * (hi - lo);
-    if (!(pad > 0.0)) pad = std::max(0.05 * std::abs(lo), 0.05);
+    const double size = std::max(std::abs(lo), std::abs(hi));
+    double pad = std::max(0.05 * (hi - lo), 1e-6 * size);
+    if (!(pad > 0.0)) pad = 0.05;
     lo -= pad, hi += pad;
   };
   widen(x0, x1);
@@ -92,7 +94,16 @@ std::string xy_plot_svg(const std::vector<XySeries>& series,
 
   const double xs = tick_step(x1 - x0, 6), ys = tick_step(y1 - y0, 6);
   const int xd = tick_decimals(xs), yd = tick_decimals(ys);
-  for (double t = std::ceil(x0 / xs) * xs; t <= x1 + 1e-9 * xs; t += xs) {
+  // Ticks by index from the first one, at most a few dozen (a step cannot be lost in rounding).
+  auto ticks = [](double lo, double hi, double step, auto&& draw) {
+    const double first = std::ceil(lo / step);
+    for (int i = 0; i < 64; ++i) {
+      const double t = (first + i) * step;
+      if (t > hi + 1e-9 * step) break;
+      draw(std::abs(t) < 1e-12 * step ? 0.0 : t);
+    }
+  };
+  ticks(x0, x1, xs, [&](double t) {
     const double px = X(t);
     w.open("path")
         .attr("class", "grid")
@@ -103,10 +114,10 @@ std::string xy_plot_svg(const std::vector<XySeries>& series,
         .attr("x", px)
         .attr("y", top + ph + 16)
         .attr("text-anchor", "middle")
-        .text(svg::format_number(std::abs(t) < 1e-12 * xs ? 0.0 : t, xd))
+        .text(svg::format_number(t, xd))
         .close();
-  }
-  for (double t = std::ceil(y0 / ys) * ys; t <= y1 + 1e-9 * ys; t += ys) {
+  });
+  ticks(y0, y1, ys, [&](double t) {
     const double py = Y(t);
     w.open("path")
         .attr("class", "grid")
@@ -117,9 +128,9 @@ std::string xy_plot_svg(const std::vector<XySeries>& series,
         .attr("x", left - 6)
         .attr("y", py + 4)
         .attr("text-anchor", "end")
-        .text(svg::format_number(std::abs(t) < 1e-12 * ys ? 0.0 : t, yd))
+        .text(svg::format_number(t, yd))
         .close();
-  }
+  });
   w.open("path")
       .attr("class", "axis")
       .attr("d", svg::PathData(2)

@@ -9,6 +9,9 @@ namespace {
 std::string esc(const std::string& text) {
   return svg::escape_text(text);
 }
+std::string attr(const std::string& value) {
+  return svg::escape_attribute(value);
+}
 
 // The SVG document without anything before its root element, to be placed inline.
 std::string inline_svg(const std::string& doc) {
@@ -49,9 +52,9 @@ std::string report_html(const ReportContext& context, const std::vector<Figure>&
     }
   h += "</table>\n";
   for (const Figure& f : figures) {
-    h += "<figure id=\"" + esc(f.id) + "\">\n" + inline_svg(f.svg) + "\n<figcaption>" +
+    h += "<figure id=\"" + attr(f.id) + "\">\n" + inline_svg(f.svg) + "\n<figcaption>" +
          esc(f.title) + ". " + esc(f.error_kind) +
-         ". Diamonds: the paper's stated values. Data: <a href=\"" + esc(f.id) + ".csv\">" +
+         ". Diamonds: the paper's stated values. Data: <a href=\"" + attr(f.id + ".csv") + "\">" +
          esc(f.id) + ".csv</a>.</figcaption>\n</figure>\n";
   }
   h += "</body>\n</html>\n";

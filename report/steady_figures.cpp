@@ -79,15 +79,20 @@ std::vector<Descriptor> descriptors() {
   };
 }
 
-// Weighted least squares of a polynomial of `degree` (1 or 2) through the points: the
-// coefficients and their standard errors, from the inverse normal matrix (the bars taken as
-// twice the standard deviation of each mean). Empty when there are too few points.
+// Least squares of a polynomial of `degree` (1 or 2) through the points: the coefficients and
+// their standard errors. Weighted by the bars (taken as twice the standard deviation of each
+// mean), with the covariance scaled up by the reduced chi-square when the points scatter more
+// than their bars say; when some bar is zero (a steady window of one row), unweighted, with the
+// scatter about the fit as the only measure of the error. Empty when there are too few points
+// for the scatter to say anything.
 struct Fit {
   Eigen::VectorXd c, se;
 };
 std::optional<Fit> fit(const std::vector<const FigurePoint*>& pts, int degree) {
   const int n = static_cast<int>(pts.size()), m = degree + 1;
   if (n < m + 1) return std::nullopt;
+  const bool weighted =
+      std::all_of(pts.begin(), pts.end(), [](const FigurePoint* p) { return p->error > 0.0; });
   Eigen::MatrixXd A(n, m);
   Eigen::VectorXd y(n), w(n);
   for (int i = 0; i < n; ++i) {
@@ -95,15 +100,18 @@ std::optional<Fit> fit(const std::vector<const FigurePoint*>& pts, int degree) {
     for (int j = 0; j < m; ++j, p *= pts[i]->size_span)
       A(i, j) = p;
     y(i) = pts[i]->mean;
-    const double sigma = std::max(pts[i]->error / 2.0, 1e-9);
-    w(i) = 1.0 / (sigma * sigma);
+    const double sigma = pts[i]->error / 2.0;
+    w(i) = weighted ? 1.0 / (sigma * sigma) : 1.0;
   }
   const Eigen::MatrixXd N = A.transpose() * w.asDiagonal() * A;
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(N);
   if (!lu.isInvertible()) return std::nullopt;
-  const Eigen::MatrixXd cov = lu.inverse();
+  Eigen::MatrixXd cov = lu.inverse();
   Fit f;
   f.c = cov * (A.transpose() * w.asDiagonal() * y);
+  const Eigen::VectorXd r = y - A * f.c;
+  const double chi2 = r.dot(w.asDiagonal() * r) / (n - m);
+  cov *= weighted ? std::max(1.0, chi2) : chi2;
   f.se = cov.diagonal().cwiseSqrt();
   return f;
 }
@@ -139,7 +147,8 @@ TrendCheck check(const Claim& claim, const std::vector<FigurePoint>& points) {
       const double c = f->c(2), se = f->se(2);
       if (c > 2.0 * se) {
         const double vertex = -f->c(1) / (2.0 * c);
-        t.verdict = std::abs(vertex - claim.at) <= 0.15 ? Verdict::Reproduced : Verdict::Contrary;
+        // A minimum, but elsewhere: the shape agrees, the place does not.
+        t.verdict = std::abs(vertex - claim.at) <= 0.15 ? Verdict::Reproduced : Verdict::Differs;
         t.detail = "convex (curvature " + num(c) + ", standard error " + num(se) +
                    "), lowest at S = " + num(vertex, 2);
       } else if (c < -2.0 * se) {
@@ -189,12 +198,22 @@ const char* to_string(Verdict v) {
 
 std::vector<Figure> steady_figures(const std::vector<RunSteady>& runs) {
   if (runs.empty()) throw std::invalid_argument("report: no runs with a result");
-  // One run per (case, S, seed).
+  // One run per run id. Two runs at one (case, S, seed) are two different runs (another study's
+  // friction, inertial number, grain count...): the figures would mix them, so they are refused.
   std::vector<const RunSteady*> unique;
-  std::set<std::tuple<int, double, std::uint64_t>> seen;
-  for (const RunSteady& r : runs)
-    if (seen.insert({static_cast<int>(r.shape_case), r.size_span, r.seed}).second)
-      unique.push_back(&r);
+  std::set<std::string> ids;
+  std::map<std::tuple<int, double, std::uint64_t>, const RunSteady*> at;
+  for (const RunSteady& r : runs) {
+    if (!ids.insert(r.run_id).second) continue;
+    const auto key = std::make_tuple(static_cast<int>(r.shape_case), r.size_span, r.seed);
+    const auto [it, inserted] = at.emplace(key, &r);
+    if (!inserted)
+      throw std::invalid_argument("report: runs " + it->second->run_id + " and " + r.run_id +
+                                  " are both case " + to_string(r.shape_case) + ", S " +
+                                  num(r.size_span, 3) + ", seed " + std::to_string(r.seed) +
+                                  ": report studies that differ only in their cases and spans");
+    unique.push_back(&r);
+  }
 
   std::vector<Figure> figures;
   for (const Descriptor& d : descriptors()) {

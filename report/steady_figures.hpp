@@ -9,10 +9,13 @@
 // and the figure says so.
 //
 // Trend checks. "Increases" / "decreases" with S: the slope of a straight line fitted to the
-// means (weighted by the bars), reproduced when it has the paper's sign and is more than twice
-// its standard error, contrary when it is that far the other way, not resolved otherwise. "A
+// means (weighted by the bars, its standard error scaled up when the means scatter more than
+// the bars say; unweighted, from the scatter alone, when some bar is zero), reproduced when it
+// has the paper's sign and is more than twice its standard error, contrary when it is that far
+// the other way, not resolved otherwise. "A
 // minimum near S0": a parabola fitted the same way, reproduced when it is convex by more than
-// twice the standard error of its curvature and its vertex lies within 0.15 of S0. A stated
+// twice the standard error of its curvature and its vertex lies within 0.15 of S0 (convex with
+// the vertex elsewhere: differs; concave: contrary). A stated
 // value: agrees when the measured mean lies within its bar of it (a bar of zero: within 0.005).
 #pragma once
 
@@ -68,8 +71,9 @@ struct Figure {
   std::string csv;  // case,size_span,runs,mean,error
 };
 
-// The four figures, in the order above. Runs of one (case, S, seed) given twice count once.
-// Throws std::invalid_argument for no runs or a non-finite value (naming the run).
+// The four figures, in the order above. A run given twice (the same run id) counts once.
+// Throws std::invalid_argument for no runs, a non-finite value or a run of case CUSTOM (naming
+// the run), and for two runs at one (case, S, seed) (naming both).
 std::vector<Figure> steady_figures(const std::vector<RunSteady>& runs);
 
 }  // namespace granular::report

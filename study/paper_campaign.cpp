@@ -17,6 +17,12 @@ namespace v1 = granular::v1;
 constexpr int kSpans = 10;  // S = 0, 0.1, ..., 0.9
 constexpr double kLambdaMin = 1.0, kLambdaMax = 5.0;
 constexpr double kFriction = 0.4;
+// The solver settings, written here rather than taken from the defaults of RunParams, so that
+// the campaign's study texts, and the request ids made from them, do not change when a default
+// does. They are the study's settings; docs/accuracy.md certifies no cheaper ones.
+constexpr double kTimeStep = 2e-3, kTolerance = 1.666e-4, kTheta = 0.5;
+constexpr int kMaxIterations = 10000;
+constexpr const char* kMethod = "anderson";
 
 struct Scale {
   double inertial_number, target_strain, output_every_strain, checkpoint_every_strain;
@@ -71,14 +77,12 @@ v1::Study make_study(CampaignScale scale, ShapeCase shape_case, const std::vecto
   study.set_target_strain(values.target_strain);
   for (int seed = 1; seed <= seeds; ++seed)
     study.add_seeds(static_cast<std::uint64_t>(seed));
-  // The study's solver settings, written out: docs/accuracy.md certifies no cheaper ones.
-  const RunParams defaults;
   v1::SolverSettings* solver = study.mutable_solver();
-  solver->set_time_step(defaults.time_step);
-  solver->set_tolerance(defaults.tolerance);
-  solver->set_max_iterations(defaults.max_iterations);
-  solver->set_theta(defaults.theta);
-  solver->set_method(to_string(defaults.solver_method));
+  solver->set_time_step(kTimeStep);
+  solver->set_tolerance(kTolerance);
+  solver->set_max_iterations(kMaxIterations);
+  solver->set_theta(kTheta);
+  solver->set_method(kMethod);
   v1::OutputSettings* output = study.mutable_output();
   output->set_output_every_strain(values.output_every_strain);
   output->set_checkpoint_every_strain(values.checkpoint_every_strain);

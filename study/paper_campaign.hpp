@@ -39,8 +39,9 @@ struct CampaignOptions {
   int seeds = 1;  // seeds 1..seeds of every S; in [1, 1000]
 };
 
-// The studies of the paper's campaign, every field set (nothing is left to the defaults, so a
-// later change of a default does not change the campaign). Each one passes validate_study.
+// The studies of the paper's campaign, every field set from this file's constants (nothing is
+// left to the defaults of RunParams, so a later change of a default does not change the
+// campaign's texts). Each one passes validate_study.
 // Throws std::invalid_argument for seeds out of range.
 std::vector<granular::v1::Study> paper_campaign(const CampaignOptions& options);
 

@@ -73,7 +73,7 @@ TEST_F(CampaignTest, PaperCampaignIsSubmittedOnceAndSharesTheZeroSpanRun) {
   EXPECT_EQ(query_db(server().db_path(), "SELECT count(*) FROM studies")[0][0],
             std::to_string(expected.size()));
 
-  // Another seed count is another campaign; a bad one is refused before anything is sent.
+  // A bad seed count is refused before anything is sent, and a dry run sends nothing.
   const CliResult bad = cli({"campaign", "paper", "--seeds", "0"});
   EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
   const CliResult dry = cli({"campaign", "paper", "--scale", "full", "--dry-run"});

@@ -183,15 +183,40 @@ TEST(SteadyFigures, TrendVerdictsFollowTheData) {
     EXPECT_EQ(trend(qp, "case B: q/p about 0.424").verdict, Verdict::Differs)
         << trend(qp, "case B: q/p about 0.424").detail;
   }
-  // A parabola lowest at S = 0.4 is the paper's case-B solid fraction; one lowest at 0.9 is not.
+  // A parabola lowest at S = 0.4 is the paper's case-B solid fraction; one lowest at 0.9 has
+  // its minimum elsewhere; an upside-down one is contrary.
   for (const double low : {0.4, 0.9}) {
     std::vector<RunSteady> runs = campaign([](ShapeCase, double) { return 0.4; }, 1);
     for (RunSteady& r : runs)
       r.solid_fraction = {0.80 + 0.1 * (r.size_span - low) * (r.size_span - low), 0.001};
     const std::vector<Figure> figures = steady_figures(runs);
     const TrendCheck& t = trend(figure(figures, "solid_fraction"), "case B: the solid fraction");
-    EXPECT_EQ(t.verdict, low == 0.4 ? Verdict::Reproduced : Verdict::Contrary) << t.detail;
+    EXPECT_EQ(t.verdict, low == 0.4 ? Verdict::Reproduced : Verdict::Differs) << t.detail;
   }
+  {
+    std::vector<RunSteady> runs = campaign([](ShapeCase, double) { return 0.4; }, 1);
+    for (RunSteady& r : runs)
+      r.solid_fraction = {0.80 - 0.1 * (r.size_span - 0.4) * (r.size_span - 0.4), 0.001};
+    const std::vector<Figure> figures = steady_figures(runs);
+    const TrendCheck& t = trend(figure(figures, "solid_fraction"), "case B: the solid fraction");
+    EXPECT_EQ(t.verdict, Verdict::Contrary) << t.detail;
+  }
+}
+
+// A steady window of one row has no spread, so its bar is zero: the fit then weighs the points
+// alike and takes the error from their scatter, instead of trusting a zero bar.
+TEST(SteadyFigures, ZeroBarsFallBackOnTheScatter) {
+  auto qp_trend = [](double noise) {
+    const auto figures = steady_figures(campaign(
+        [noise](ShapeCase c, double s) {
+          const double wiggle = noise * std::sin(37.0 * s + (c == ShapeCase::A ? 0.0 : 1.0));
+          return c == ShapeCase::A ? 0.5 - 0.1 * s + wiggle : 0.42 + wiggle;
+        },
+        1, 0.0));
+    return trend(figure(figures, "q_over_p"), "case A: q/p decreases");
+  };
+  EXPECT_EQ(qp_trend(0.001).verdict, Verdict::Reproduced) << qp_trend(0.001).detail;
+  EXPECT_EQ(qp_trend(0.2).verdict, Verdict::NotResolved) << qp_trend(0.2).detail;
 }
 
 TEST(SteadyFigures, BadInputIsRefusedByName) {
@@ -207,6 +232,18 @@ TEST(SteadyFigures, BadInputIsRefusedByName) {
   runs = campaign([](ShapeCase, double) { return 0.4; }, 1);
   runs[0].shape_case = ShapeCase::Custom;
   EXPECT_THROW(steady_figures(runs), std::invalid_argument);
+  // Two different runs at one (case, S, seed), e.g. a reduced and a full study: refused, naming
+  // both.
+  runs = campaign([](ShapeCase, double) { return 0.4; }, 1);
+  runs.push_back(runs[5]);
+  runs.back().run_id = "run-other";
+  try {
+    steady_figures(runs);
+    ADD_FAILURE() << "two runs at one case, S and seed accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(runs[5].run_id), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("run-other"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(xy_plot_svg({}, {}, {}), std::invalid_argument);
   EXPECT_THROW(xy_plot_svg({{"a", {{0.0, 1.0, -1.0}}}}, {}, {}), std::invalid_argument);
 }
