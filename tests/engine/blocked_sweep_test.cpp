@@ -16,32 +16,15 @@
 
 #include "engine/box_scene.hpp"
 #include "engine/world.hpp"
+#include "tests/support/settled_packing.hpp"
 #include "tests/support/world_motion.hpp"
 
 namespace granular {
 namespace {
 
-// A dense packing of elongated grains (lambda 1 to 3) settled under gravity between a fixed
-// floor and a top wall free in y, periodic in x; its snapshot, built once.
+// The solvers' settled packing (tests/support/settled_packing.hpp), built once.
 const std::string& settled() {
-  static const std::string bytes = [] {
-    Settings s;
-    s.time_step = 2e-3;
-    s.tolerance = 1.666e-4;
-    s.gravity = Vec2(0.0, -1.0);
-    BoxSceneOptions o;
-    o.grains = 300;
-    o.aspect = 3.0;
-    o.lambda_max = 3.0;
-    o.wall_mass_ratio = 0.05;
-    o.seed = 11;
-    BoxScene scene = build_box_scene(o, s);
-    for (int k = 0; k < 1200; ++k)
-      scene.world.step();
-    std::ostringstream out;
-    scene.world.save(out);
-    return out.str();
-  }();
+  static const std::string bytes = testing::settled_packing(11, 1200);
   return bytes;
 }
 
@@ -66,29 +49,8 @@ World load(const Solve& o) {
   return w;
 }
 
-// RMS of the force differences over the RMS force, contact by contact.
-double force_error(const std::vector<ContactRecord>& got, const std::vector<ContactRecord>& ref) {
-  EXPECT_EQ(got.size(), ref.size());
-  double d2 = 0.0, f2 = 0.0;
-  for (std::size_t i = 0; i < std::min(got.size(), ref.size()); ++i) {
-    EXPECT_EQ(got[i].a, ref[i].a);
-    EXPECT_EQ(got[i].b, ref[i].b);
-    d2 += std::pow(got[i].fn - ref[i].fn, 2) + std::pow(got[i].ft - ref[i].ft, 2);
-    f2 += ref[i].fn * ref[i].fn + ref[i].ft * ref[i].ft;
-  }
-  return std::sqrt(d2 / f2);
-}
-
-double velocity_error(const World& got, const World& want) {
-  const BodyTable& g = got.bodies();
-  const BodyTable& w = want.bodies();
-  double d2 = 0.0, v2 = 0.0;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    d2 += (g.velocity[i] - w.velocity[i]).squaredNorm();
-    v2 += w.velocity[i].squaredNorm();
-  }
-  return std::sqrt(d2 / v2);
-}
+using testing::force_error;
+using testing::velocity_error;
 
 std::vector<ContactRecord> forces(const World& w) {
   std::vector<ContactRecord> out;
