@@ -155,18 +155,12 @@ TEST(LocalCoulomb, SingleAxisMobilityAgainstFixedBody) {
   }
 }
 
-// ENGINE BUG (reported): make_delassus declares a block non-invertible when
-// det <= 1e-12 Wnn Wtt, and solve_coulomb then tries only the sliding branches. For a block that
-// is still positive definite but that ill-conditioned, the only solution may be sticking
-// (W_nt large enough that mu |W_nt| > W_nn makes the sliding branch in one direction have a
-// negative normal impulse, and the slip rules out the other). Neither sliding branch applies,
-// and the fallback "frictionless impulse" r = (-wfn / Wnn, 0) is returned: rt = 0, strictly
-// inside the cone, with a slip wt != 0, which violates Coulomb. local_coulomb.hpp's comment
-// "Not reached for a positive definite block" is therefore wrong. In random sampling of blocks
-// with det / (Wnn Wtt) < 1e-12, about 15% of the cases end in this fallback. (For an exactly
-// singular block with wf outside its range no solution exists at all, so the fallback is only
-// wrong for the SPD ones; a fix would try the sticking branch, e.g. in the least-squares sense,
-// before the fallback.)
+// A block make_delassus declares not invertible (det <= 1e-12 Wnn Wtt) but that is still
+// positive definite may have only a sticking solution: with mu |W_nt| > W_nn the sliding branch
+// in one direction has a negative normal impulse, and the slip rules out the other. solve_coulomb
+// then tries sticking after the sliding branches, instead of ending in the frictionless
+// impulse (rt = 0 inside the cone with a slip, which violates Coulomb). In random sampling of
+// blocks with det / (Wnn Wtt) < 1e-12, about 15 % of the cases need that branch.
 TEST(LocalCoulomb, NonInvertibleSpdBlockWithOnlyAStickingSolution) {
   // Eigenvalues 1 and 1e-13, principal axis at 1.2 rad: det / (Wnn Wtt) ~ 9e-13.
   const double l1 = 1.0, l2 = 1e-13, phi = 1.2;
