@@ -205,6 +205,12 @@ std::vector<Figure> steady_figures(const std::vector<RunSteady>& runs) {
   std::map<std::tuple<int, double, std::uint64_t>, const RunSteady*> at;
   for (const RunSteady& r : runs) {
     if (!ids.insert(r.run_id).second) continue;
+    if (r.shape_case == ShapeCase::Custom)
+      throw std::invalid_argument("report: run " + r.run_id +
+                                  " is of case CUSTOM; the figures compare cases A and B");
+    if (!std::isfinite(r.size_span))
+      throw std::invalid_argument("report: run " + r.run_id + " has the size span " +
+                                  num(r.size_span));
     const auto key = std::make_tuple(static_cast<int>(r.shape_case), r.size_span, r.seed);
     const auto [it, inserted] = at.emplace(key, &r);
     if (!inserted)
@@ -224,9 +230,6 @@ std::vector<Figure> steady_figures(const std::vector<RunSteady>& runs) {
     // (case, S) -> the runs' means and window deviations.
     std::map<std::pair<int, double>, std::vector<MeanStd>> groups;
     for (const RunSteady* r : unique) {
-      if (r->shape_case == ShapeCase::Custom)
-        throw std::invalid_argument("report: run " + r->run_id +
-                                    " is of case CUSTOM; the figures compare cases A and B");
       const MeanStd v = r->*d.field;
       if (!std::isfinite(v.mean) || !std::isfinite(v.std))
         throw std::invalid_argument("report: run " + r->run_id + " has a non-finite " + d.id);

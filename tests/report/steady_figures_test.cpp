@@ -232,6 +232,14 @@ TEST(SteadyFigures, BadInputIsRefusedByName) {
   runs = campaign([](ShapeCase, double) { return 0.4; }, 1);
   runs[0].shape_case = ShapeCase::Custom;
   EXPECT_THROW(steady_figures(runs), std::invalid_argument);
+  runs = campaign([](ShapeCase, double) { return 0.4; }, 1);
+  runs[2].size_span = std::nan("");
+  try {
+    steady_figures(runs);
+    ADD_FAILURE() << "a NaN size span was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(runs[2].run_id), std::string::npos) << e.what();
+  }
   // Two different runs at one (case, S, seed), e.g. a reduced and a full study: refused, naming
   // both.
   runs = campaign([](ShapeCase, double) { return 0.4; }, 1);
