@@ -172,6 +172,14 @@ json to_json(const WindowAnalysis& w, AnalysisSection sections, bool per_frame) 
     j["distributions"] = to_json(w.distributions);
   }
   if (has(sections, AnalysisSection::Orientation)) j["orientation"] = to_json(w.orientation);
+  // The classes' ranges ("class.K." above is the K-th): the same in every frame of a window.
+  if (has(sections, AnalysisSection::Classes) && !w.per_frame.empty()) {
+    json c = json::array();
+    for (const ClassAnalysis& k : w.per_frame.front().classes)
+      c.push_back(
+          {{"lambda_low", k.lambda_low}, {"lambda_high", k.lambda_high}, {"grains", k.grains}});
+    j["classes"] = c;
+  }
   if (per_frame) {
     json f = json::array();
     for (const FrameAnalysis& a : w.per_frame)

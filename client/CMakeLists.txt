@@ -5,6 +5,7 @@ add_library(granular_client_lib STATIC
   connection.cpp
   frame_commands.cpp
   output_file.cpp
+  report_analysis.cpp
   report_command.cpp
   result_commands.cpp
   rpc_error.cpp

@@ -56,7 +56,10 @@ int query_frame(Connection& connection, const QueryArgs& args, std::ostream& out
                 std::ostream& err) {
   v1::QueryFrameRequest request;
   request.set_run_id(args.run_id);
-  *request.mutable_frame() = make_selector(args.frame);
+  if (args.from_strain)
+    request.set_from_strain(*args.from_strain);
+  else
+    *request.mutable_frame() = make_selector(args.frame);
   request.set_what(args.what);
   if (args.bins) request.set_bins(*args.bins);
   if (args.class_width) request.set_class_width(*args.class_width);
@@ -65,8 +68,13 @@ int query_frame(Connection& connection, const QueryArgs& args, std::ostream& out
   connection.prepare_unary(context);
   v1::QueryFrameResponse response;
   check(connection.stub().QueryFrame(&context, request, &response));
-  say_frame(err, args.run_id, response.frame_index(), response.frame_count(), response.strain(),
-            response.step());
+  if (response.window_frames() > 0)
+    err << "run " << args.run_id << ": a window of " << response.window_frames()
+        << " frames from frame " << response.frame_index() << " of " << response.frame_count()
+        << ", strain " << fixed(response.strain(), 4) << '\n';
+  else
+    say_frame(err, args.run_id, response.frame_index(), response.frame_count(), response.strain(),
+              response.step());
   const auto analysis = nlohmann::ordered_json::parse(response.analysis_json(), nullptr, false);
   if (analysis.is_discarded()) {
     // Still worth having: the text is the server's, shown as it came.
@@ -118,6 +126,12 @@ void register_frame_commands(CLI::App& app, Commands& commands) {
     sub->add_option("--class-width", args->class_width,
                     "Width of the elongation classes (server default 1)")
         ->check(CLI::PositiveNumber);
+    auto* window = sub->add_option("--from-strain", args->from_strain,
+                                   "A window instead of one frame: every stored frame from this "
+                                   "strain on, analysed together (means, spreads, pooled fits)")
+                       ->check(CLI::NonNegativeNumber);
+    for (const char* one : {"--frame", "--strain", "--index"})
+      window->excludes(sub->get_option(one));
     commands.push_back({sub, [args](Connection& c, std::ostream& out, std::ostream& err) {
                           return query_frame(c, *args, out, err);
                         }});

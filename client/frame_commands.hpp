@@ -28,6 +28,7 @@ struct QueryArgs {
   std::string what = "all";
   std::optional<int> bins;            // server default 36
   std::optional<double> class_width;  // server default 1
+  std::optional<double> from_strain;  // a window: every frame from this strain on
 };
 
 struct PictureArgs {

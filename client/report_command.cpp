@@ -1,5 +1,6 @@
 #include "client/report_command.hpp"
 
+#include <spdlog/spdlog.h>
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -12,10 +13,12 @@
 #include <stdexcept>
 
 #include "client/output_file.hpp"
+#include "client/report_analysis.hpp"
 #include "client/result_commands.hpp"
 #include "client/rpc_error.hpp"
 #include "client/table.hpp"
 #include "report/html_report.hpp"
+#include "report/microstructure_figures.hpp"
 #include "report/steady_figures.hpp"
 
 namespace granular::client {
@@ -50,6 +53,50 @@ std::string settings_line(const v1::StudyRecord& record) {
          (s.seeds_size() == 1 ? " seed" : " seeds");
 }
 
+// The pictures of samples (paper Figs. 3, 7 and 11): per case, the first seed's last frame at
+// the spans nearest 0, 0.4, 0.7 and 0.8, floating grains dark and the force network drawn.
+std::vector<report::Figure> sample_pictures(Connection& connection,
+                                            const std::vector<report::RunSteady>& runs) {
+  std::vector<report::Figure> out;
+  for (const ShapeCase c : {ShapeCase::A, ShapeCase::B}) {
+    std::set<const report::RunSteady*> chosen;
+    for (const double want : {0.0, 0.4, 0.7, 0.8}) {
+      const report::RunSteady* best = nullptr;
+      for (const report::RunSteady& r : runs) {
+        if (r.shape_case != c) continue;
+        const double d = std::abs(r.size_span - want);
+        if (!best || d < std::abs(best->size_span - want) - 1e-9 ||
+            (std::abs(d - std::abs(best->size_span - want)) <= 1e-9 && r.seed < best->seed))
+          best = &r;
+      }
+      if (best) chosen.insert(best);
+    }
+    std::vector<const report::RunSteady*> ordered(chosen.begin(), chosen.end());
+    std::sort(ordered.begin(), ordered.end(),
+              [](const auto* a, const auto* b) { return a->size_span < b->size_span; });
+    for (const report::RunSteady* r : ordered) {
+      v1::GetPictureRequest request;
+      request.set_run_id(r->run_id);
+      request.mutable_frame()->set_last(true);
+      request.set_colouring("activity");
+      request.set_width_px(420);
+      v1::GetPictureResponse response;
+      grpc::ClientContext context;
+      connection.prepare_unary(context);
+      check(connection.stub().GetPicture(&context, request, &response));
+      report::Figure f;
+      f.id = std::string("sample_") + to_string(c) + "_S" + fixed(r->size_span, 2);
+      f.title = std::string("Case ") + to_string(c) + ", S = " + fixed(r->size_span, 2) +
+                ", seed " + std::to_string(r->seed) + ", at strain " + fixed(response.strain(), 2) +
+                ": floating grains dark, the force network as bars (paper Figs. 7 and 11)";
+      f.section = "The samples";
+      f.svg = response.svg();
+      out.push_back(std::move(f));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 int write_report(Connection& connection, const ReportArgs& args, std::ostream& out,
@@ -59,6 +106,7 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
   context.title = args.title;
   context.generated = now_text();
   std::set<std::string> windows;
+  std::vector<std::pair<report::RunKey, double>> windows_of;  // each run and its window's start
   int pending = 0;
   int min_rows = std::numeric_limits<int>::max(), max_rows = 0;
   std::set<std::string> seen;
@@ -88,6 +136,7 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
       run.coordination = mean_std(r.coordination());
       run.floating_fraction = mean_std(r.floating_fraction());
       runs.push_back(run);
+      windows_of.push_back({run, r.from_strain()});
       windows.insert("steady window: from strain " + fixed(r.from_strain(), 3) +
                      " to the end of the shear (its last 20 %)");
       min_rows = std::min(min_rows, r.rows());
@@ -109,6 +158,21 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
   std::vector<report::Figure> figures;
   try {
     figures = report::steady_figures(runs);
+    if (!args.steady_only) {
+      // Each run's window analysed by the server; a run named by two studies once.
+      std::vector<report::RunMicro> micro;
+      std::set<std::string> fetched;
+      for (const auto& [key, from] : windows_of) {
+        if (!fetched.insert(key.run_id).second) continue;
+        micro.push_back(fetch_run_micro(connection, key, from));
+        spdlog::info("report: analysed the steady window of run {} ({} of {})", key.run_id,
+                     micro.size(), windows_of.size());
+      }
+      for (report::Figure& f : report::microstructure_figures(micro))
+        figures.push_back(std::move(f));
+      for (report::Figure& f : sample_pictures(connection, runs))
+        figures.push_back(std::move(f));
+    }
   } catch (const std::invalid_argument& e) {
     throw ClientError(kExitBadRequest, e.what());
   }
@@ -116,9 +180,14 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw ClientError(kExitFailure, "cannot create " + dir.string() + ": " + ec.message());
+  std::size_t files = 0;
   for (const report::Figure& f : figures) {
     write_output_file(dir / (f.id + ".svg"), f.svg);
-    write_output_file(dir / (f.id + ".csv"), f.csv);
+    ++files;
+    if (!f.csv.empty()) {
+      write_output_file(dir / (f.id + ".csv"), f.csv);
+      ++files;
+    }
   }
   std::string html;
   try {
@@ -134,8 +203,8 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
   for (const report::Figure& f : figures)
     for (const report::TrendCheck& t : f.trends)
       table.add_row({f.id, t.claim, report::to_string(t.verdict), t.detail});
-  out << table.render() << "wrote " << (dir / "report.html").string() << " and "
-      << 2 * figures.size() << " figure files\n"
+  out << table.render() << "wrote " << (dir / "report.html").string() << " and " << files
+      << " figure files\n"
       << std::flush;
   return 0;
 }
@@ -143,12 +212,16 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
 void register_report_command(CLI::App& app, Commands& commands) {
   auto args = std::make_shared<ReportArgs>();
   CLI::App* sub = app.add_subcommand(
-      "report", "Figures of the studies' steady states against S, checked against the paper");
+      "report",
+      "Figures of the studies' steady states and microstructure, checked against the paper");
   sub->add_option("STUDY", args->studies, "Studies (st-...), e.g. the ids campaign printed")
       ->required();
   sub->add_option("--out", args->out, "Folder for report.html and each figure's SVG and CSV")
       ->required();
   sub->add_option("--title", args->title, "Title of the report");
+  sub->add_flag("--steady-only", args->steady_only,
+                "Only the figures of the steady state against S (no window analyses, no "
+                "pictures: one call per study instead of several per run)");
   commands.push_back({sub, [args](Connection& c, std::ostream& out, std::ostream& err) {
                         return write_report(c, *args, out, err);
                       }});

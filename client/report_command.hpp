@@ -1,6 +1,7 @@
-// `granular report STUDY... --out DIR`: the studies' results as figures against the size span,
-// with the paper's stated values and trend checks (report/), written as one self-contained
-// HTML file and the SVG and CSV of every figure (docs/campaign.md).
+// `granular report STUDY... --out DIR`: the studies' results and the microstructure of their
+// runs' steady windows as figures, with the paper's stated values and trend checks (report/),
+// written as one self-contained HTML file and the SVG and CSV of every figure
+// (docs/campaign.md).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -17,6 +18,7 @@ struct ReportArgs {
   std::vector<std::string> studies;
   std::string out;  // folder, created when missing
   std::string title = "granular report";
+  bool steady_only = false;  // only the figures of report/steady_figures.hpp
 };
 
 int write_report(Connection& connection, const ReportArgs& args, std::ostream& out,

@@ -51,11 +51,19 @@ std::string report_html(const ReportContext& context, const std::vector<Figure>&
            esc(to_string(t.verdict)) + "</td><td>" + esc(t.detail) + "</td></tr>\n";
     }
   h += "</table>\n";
+  std::string section;
   for (const Figure& f : figures) {
+    if (!f.section.empty() && f.section != section) {
+      section = f.section;
+      h += "<h2>" + esc(section) + "</h2>\n";
+    }
     h += "<figure id=\"" + attr(f.id) + "\">\n" + inline_svg(f.svg) + "\n<figcaption>" +
-         esc(f.title) + ". " + esc(f.error_kind) +
-         ". Diamonds: the paper's stated values. Data: <a href=\"" + attr(f.id + ".csv") + "\">" +
-         esc(f.id) + ".csv</a>.</figcaption>\n</figure>\n";
+         esc(f.title) + ".";
+    if (!f.error_kind.empty()) h += " " + esc(f.error_kind) + ".";
+    if (!f.references.empty()) h += " Diamonds: the paper's stated values.";
+    if (!f.csv.empty())
+      h += " Data: <a href=\"" + attr(f.id + ".csv") + "\">" + esc(f.id) + ".csv</a>.";
+    h += "</figcaption>\n</figure>\n";
   }
   h += "</body>\n</html>\n";
   return h;

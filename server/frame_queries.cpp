@@ -14,6 +14,8 @@ namespace granular::server {
 
 namespace {
 
+constexpr std::size_t kMaxWindowFrames = 200;
+
 struct Selected {
   Frame frame;
   std::size_t index = 0, count = 0;
@@ -40,6 +42,45 @@ Selected select(const std::filesystem::path& path, const v1::FrameSelector& sel,
     out.index = std::size_t(sel.index());
   }
   out.frame = reader.frame(out.index);
+  return out;
+}
+
+// Every frame from req.from_strain() on, as one window. The strain is compared with a margin
+// of 1e-9, so a window from 0.8 holds the frame written at strain 0.8 however it rounded.
+v1::QueryFrameResponse query_window(const std::filesystem::path& path,
+                                    const v1::QueryFrameRequest& req,
+                                    const AnalysisOptions& options, AnalysisSection sections) {
+  if (req.has_frame())
+    throw StudyError("frame", "frame and from_strain select differently: give one of them");
+  const double from = req.from_strain();
+  if (!std::isfinite(from)) throw StudyError("from_strain", "from_strain must be a finite number");
+  const archive::Reader reader = archive::Reader::open(path);
+  const std::size_t count = reader.frame_count();
+  std::size_t first = count;
+  for (std::size_t k = count; k-- > 0;)
+    if (reader.frame_strain(k) >= from - 1e-9) first = k;
+  // Every frame is held in memory at once: a bound keeps one request from taking the server's.
+  if (count - first > kMaxWindowFrames)
+    throw StudyError("from_strain", "from_strain " + std::to_string(from) + " takes " +
+                                        std::to_string(count - first) + " frames, more than " +
+                                        std::to_string(kMaxWindowFrames) +
+                                        ": choose a later strain");
+  std::vector<Frame> frames;
+  for (std::size_t k = first; k < count; ++k)
+    frames.push_back(reader.frame(k));
+  if (frames.empty())
+    throw db::NotFound("the archive " + path.filename().string() + " holds no frame at strain " +
+                       std::to_string(from) + " or later (" + std::to_string(count) + " frames)");
+  const WindowAnalysis w = analyze_window(frames, options);
+  v1::QueryFrameResponse out;
+  out.set_frame_index(int(first));
+  out.set_frame_count(int(count));
+  out.set_strain(frames.front().strain);
+  out.set_step(frames.front().step);
+  out.set_window_frames(int(frames.size()));
+  nlohmann::json json = to_json(w, sections);
+  json["options"] = to_json(options);
+  out.set_analysis_json(json.dump());
   return out;
 }
 
@@ -77,6 +118,7 @@ v1::QueryFrameResponse query_frame(const std::filesystem::path& archive,
       throw StudyError("what", e.what());
     }
   }
+  if (req.has_from_strain()) return query_window(archive, req, options, sections);
   const Selected s = select(archive, req.frame(), req.has_frame());
   const FrameAnalysis analysis = analyze_frame(s.frame, options);
   v1::QueryFrameResponse out;

@@ -99,6 +99,55 @@ TEST_F(EndToEndTest, TinyStudyRunsThroughTheCli) {
       ASSERT_EQ(cells.size(), 5u) << line;
       EXPECT_EQ(std::stod(cells[3]), table["results"][i]["qOverP"]["mean"].get<double>()) << line;
     }
+    // The microstructure figures (case A only: the study has no case B) and the pictures of the
+    // samples at the spans nearest 0, 0.4, 0.7 and 0.8 (here 0 and 0.5).
+    for (const char* id :
+         {"coordination_by_class_A", "floating_by_class_A", "anisotropies_A", "directions_A",
+          "q_over_p_predictions", "class_strength_A", "orientation", "orientation_strain_A",
+          "polar_branches_A", "polar_orthoradial_force_A"}) {
+      EXPECT_NE(read_text(report / (std::string(id) + ".svg")).find("<svg"), std::string::npos)
+          << id;
+      EXPECT_FALSE(read_text(report / (std::string(id) + ".csv")).empty()) << id;
+    }
+    EXPECT_FALSE(fs::exists(report / "coordination_by_class_B.svg"));
+    for (const char* id : {"sample_A_S0.00", "sample_A_S0.50"})
+      EXPECT_NE(read_text(report / (std::string(id) + ".svg")).find("<svg"), std::string::npos)
+          << id;
+    // a_B at S = 0.5 is the mean over the run's window that the server's analysis gives.
+    const json& run = table["results"][1];
+    std::ostringstream from;
+    from.precision(17);
+    from << run["fromStrain"].get<double>();
+    const CliResult window = cli({"query", run["runId"], "--from-strain", from.str()});
+    ASSERT_EQ(window.exit_code, 0) << window.err;
+    EXPECT_NE(window.err.find("a window of"), std::string::npos) << window.err;
+    const json w = json::parse(window.out);
+    EXPECT_GE(w["frames"].get<int>(), 1) << window.out.substr(0, 400);
+    ASSERT_GE(w["classes"].size(), 1u) << w["classes"].dump();  // disks: one class
+    bool found = false;
+    std::istringstream anisotropies(read_text(report / "anisotropies_A.csv"));
+    for (std::string row; std::getline(anisotropies, row);)
+      if (row.rfind("a_B,0.500,", 0) == 0) {
+        found = true;
+        const std::string mean = row.substr(0, row.rfind(',')).substr(row.find(",1,") + 3);
+        EXPECT_EQ(std::stod(mean), w["scalars"]["moments.a_B"]["mean"].get<double>()) << row;
+      }
+    EXPECT_TRUE(found) << read_text(report / "anisotropies_A.csv");
+    // A window past the last frame is not found; a frame and a window at once are refused.
+    const CliResult past = cli({"query", run["runId"], "--from-strain", "99"});
+    EXPECT_NE(past.exit_code, 0);
+    EXPECT_NE(past.err.find("no frame at strain"), std::string::npos) << past.err;
+    EXPECT_NE(cli({"query", run["runId"], "--from-strain", "0", "--index", "0"}).exit_code, 0);
+    v1::QueryFrameRequest both;
+    both.set_run_id(run["runId"].get<std::string>());
+    both.set_from_strain(0.0);
+    both.mutable_frame()->set_index(0);
+    v1::QueryFrameResponse answer;
+    const grpc::Status refused =
+        server().studies()->QueryFrame(call_context().get(), both, &answer);
+    EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << refused.error_message();
+    EXPECT_NE(refused.error_message().find("from_strain"), std::string::npos)
+        << refused.error_message();
   }
 
   // The service's numbers are those of the same study run without it: the runs are

@@ -120,8 +120,8 @@ TEST(SteadyFigures, EveryFigureHasOnePointPerCaseAndSpanWithTheRunsValues) {
       const double x = m->DoubleAttribute("data-x"), y = m->DoubleAttribute("data-y");
       bool found = false;
       for (const FigurePoint& p : f.points)
-        found = found || ((p.shape_case == ShapeCase::A ? 0 : 1) == series &&
-                          std::abs(p.size_span - x) < 1e-6 && std::abs(p.mean - y) < 1e-6);
+        found = found ||
+                (p.series == series && std::abs(p.x - x) < 1e-6 && std::abs(p.mean - y) < 1e-6);
       EXPECT_TRUE(found) << f.id << ": marker " << x << ", " << y;
     }
     EXPECT_EQ(by_class(doc, "bar").size(), 20u) << f.id;

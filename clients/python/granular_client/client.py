@@ -450,13 +450,25 @@ class Client:
 
     def frame(self, run_id: str, *, index: int | None = None, strain: float | None = None,
               what: str = "all", bins: int | None = None,
-              class_width: float | None = None) -> dict[str, Any]:
+              class_width: float | None = None,
+              from_strain: float | None = None) -> dict[str, Any]:
         """The microstructure of a stored frame (the last one unless index= or strain= says
         otherwise): {"frame_index", "frame_count", "strain", "step", "analysis": the analysis
         (stress, fabric, contact network, shape classes, orientation; docs/analysis.md)}.
-        what: "all", "stress", "fabric", "classes" or "orientation"."""
-        request = service_pb2.QueryFrameRequest(run_id=run_id,
-                                                frame=_frame_selector(index, strain), what=what)
+        what: "all", "stress", "fabric", "classes" or "orientation".
+        from_strain= asks for a window instead: every stored frame from that strain on,
+        analysed together ("analysis" then holds the scalars' means and spreads and the pooled
+        distributions; "window_frames" how many frames it took)."""
+        if from_strain is not None:
+            if index is not None or strain is not None:
+                raise ValueError("give a frame (index or strain) or a window (from_strain), "
+                                 "not both")
+            request = service_pb2.QueryFrameRequest(run_id=run_id, what=what,
+                                                    from_strain=float(from_strain))
+        else:
+            request = service_pb2.QueryFrameRequest(run_id=run_id,
+                                                    frame=_frame_selector(index, strain),
+                                                    what=what)
         if bins is not None:
             request.bins = int(bins)
         if class_width is not None:

@@ -129,6 +129,16 @@ def test_frames_by_index_and_strain(client, finished_study):
     assert e.value.field == "bins"
     with pytest.raises(ValueError):
         client.frame(run_id, index=0, strain=0.1)
+    # A window of the last two frames: their scalars' mean.
+    window = client.frame(run_id, from_strain=client.frame(run_id, index=count - 2)["strain"])
+    assert window["window_frames"] == 2 and window["frame_index"] == count - 2
+    frames = [client.frame(run_id, index=k)["analysis"] for k in (count - 2, count - 1)]
+    mean = sum(f["solid_fraction"] for f in frames) / 2
+    assert window["analysis"]["scalars"]["solid_fraction"]["mean"] == pytest.approx(mean, rel=1e-12)
+    with pytest.raises(gc.NotFound):
+        client.frame(run_id, from_strain=last["strain"] + 1.0)
+    with pytest.raises(ValueError):
+        client.frame(run_id, index=0, from_strain=0.0)
 
 
 def test_picture_is_svg(client, finished_study, tmp_path):
