@@ -54,6 +54,9 @@ struct RunParams {
   double lambda_min = 1.0;
   double lambda_max = 5.0;
   std::vector<std::pair<double, double>> custom_lambda;  // (u, lambda), u ascending in [0, 1]
+  // The grading: (u, passing), the share of the grains' area below normalised size u, linear in
+  // between, from (0, 0) to (1, 1). Empty: uniform by area (protocol/sample.hpp).
+  std::vector<std::pair<double, double>> psd;
   int particles = 1000;
   std::uint64_t seed = 1;
 

@@ -55,25 +55,60 @@ void validate(const RunParams& p, double mean_size, bool check_particles = true)
     if (!(p.lambda_max >= p.lambda_min && p.lambda_max <= kMaxLambda))
       invalid("lambda_max", "in [lambda_min, " + decimal(kMaxLambda) + "]", p.lambda_max);
   }
+  if (!p.psd.empty()) {
+    if (p.psd.size() < 2)
+      throw std::invalid_argument("sample: psd needs at least 2 points, (0, 0) and (1, 1)");
+    for (std::size_t i = 0; i < p.psd.size(); ++i) {
+      const auto [u, passing] = p.psd[i];
+      const std::string at = "psd[" + std::to_string(i) + "]";
+      if (!(u >= 0.0 && u <= 1.0)) invalid(at + ".u", "in [0, 1]", u);
+      if (!(passing >= 0.0 && passing <= 1.0)) invalid(at + ".passing", "in [0, 1]", passing);
+      if (i > 0 && !(u > p.psd[i - 1].first))
+        invalid(at + ".u", "strictly ascending along the table", u);
+      if (i > 0 && !(passing >= p.psd[i - 1].second))
+        invalid(at + ".passing", "never decreasing along the table", passing);
+    }
+    if (p.psd.front() != std::pair{0.0, 0.0})
+      invalid("psd[0]", "(0, 0): u and passing", p.psd.front().first + p.psd.front().second);
+    if (p.psd.back() != std::pair{1.0, 1.0})
+      invalid("psd[" + std::to_string(p.psd.size() - 1) + "]", "(1, 1): u and passing",
+              p.psd.back().first * p.psd.back().second);
+  }
   if (check_particles && (p.particles < 1 || p.particles > kMaxParticles))
     invalid("particles", "in [1, " + std::to_string(kMaxParticles) + "]", p.particles);
   if (!(mean_size > 0.0 && std::isfinite(mean_size)))
     invalid("mean_size", "positive and finite", mean_size);
 }
 
+// The area density of the grading at u: the slope of the psd table's piece holding u (the
+// pieces are half-open [u_k, u_k+1), the last one closed); 1 without a table, and at S = 0,
+// where every grain has one size and the latent u stays uniform by area (so that case B there
+// is still case A's sample, see draw_grains).
+double area_density(const RunParams& p, double u) {
+  const auto& t = p.psd;
+  if (t.empty() || p.size_span == 0.0) return 1.0;
+  const auto hi = std::upper_bound(t.begin() + 1, t.end() - 1, u,
+                                   [](double x, const auto& point) { return x < point.first; });
+  const auto lo = hi - 1;
+  return (hi->second - lo->second) / (hi->first - lo->first);
+}
+
 // The inverse of the number distribution function of the normalised size u, whose density is
-// proportional to 1 / area(u), tabulated at u_i = i / M.
+// proportional to density(u) = area_density(u) / area(u), tabulated at u_i = i / M. With a psd
+// table the density jumps at the table's points; Simpson's rule across a jump errs by at most
+// that interval's share (2^-16 of the range), and where the density is 0 (a flat piece of the
+// table) F is flat and no quantile falls inside.
 class InverseCdf {
  public:
-  template <typename AreaOfU>
-  explicit InverseCdf(AreaOfU area) : cdf_(kTableIntervals + 1, 0.0) {
+  template <typename DensityOfU>
+  explicit InverseCdf(DensityOfU density) : cdf_(kTableIntervals + 1, 0.0) {
     const double h = 1.0 / kTableIntervals;
-    double f_lo = 1.0 / area(0.0);
+    double f_lo = density(0.0);
     for (int i = 0; i < kTableIntervals; ++i) {
       const double u_lo = i * h;
       const double u_hi = i + 1 == kTableIntervals ? 1.0 : (i + 1) * h;
-      const double f_mid = 1.0 / area(0.5 * (u_lo + u_hi));
-      const double f_hi = 1.0 / area(u_hi);
+      const double f_mid = density(0.5 * (u_lo + u_hi));
+      const double f_hi = density(u_hi);
       cdf_[i + 1] = cdf_[i] + (u_hi - u_lo) / 6.0 * (f_lo + 4.0 * f_mid + f_hi);
       f_lo = f_hi;
     }
@@ -85,12 +120,14 @@ class InverseCdf {
   // u with F(u) = q F(1), q in [0, 1).
   double operator()(double q) const {
     const double t = q * cdf_.back();
-    // The interval [F_i, F_i+1) holding t; F strictly increases, so it is unique.
+    // The interval [F_i, F_i+1) holding t: the last one starting at or below t, so never one
+    // of zero width inside a flat stretch (F never decreases).
     const auto it = std::upper_bound(cdf_.begin(), cdf_.end(), t);
     const auto i = static_cast<std::size_t>(
         std::clamp<std::ptrdiff_t>(it - cdf_.begin() - 1, 0, kTableIntervals - 1));
     // F is linear to ~1e-4 of an interval inside one (the density barely changes over 2^-16).
-    const double w = std::clamp((t - cdf_[i]) / (cdf_[i + 1] - cdf_[i]), 0.0, 1.0);
+    const double width = cdf_[i + 1] - cdf_[i];
+    const double w = width > 0.0 ? std::clamp((t - cdf_[i]) / width, 0.0, 1.0) : 0.0;
     return std::min(1.0, (static_cast<double>(i) + w) / kTableIntervals);
   }
 
@@ -132,8 +169,9 @@ std::vector<GrainDraw> draw_grains(const RunParams& p, double mean_size) {
   RunParams rule = p;
   rule.shape_case = drawn_shape_case(p.shape_case, p.size_span);
 
-  const InverseCdf inverse(
-      [&](double u) { return rcr_area(dmin + u * span, lambda_of_u(rule, u)); });
+  const InverseCdf inverse([&](double u) {
+    return area_density(p, u) / rcr_area(dmin + u * span, lambda_of_u(rule, u));
+  });
 
   std::mt19937_64 rng(p.seed);
   const double offset = uniform01(rng);
@@ -154,8 +192,10 @@ SampleScale sample_scale(const RunParams& p, double mean_size) {
   const double span = 2.0 * mean_size * p.size_span;
   // Case B at S = 0 is drawn as case A (see draw_grains); the scale is the same either way, since
   // every grain has the same size.
-  const InverseCdf inverse([&](double u) { return rcr_area(dmin + u * span, lambda_of_u(p, u)); });
+  const InverseCdf inverse(
+      [&](double u) { return area_density(p, u) / rcr_area(dmin + u * span, lambda_of_u(p, u)); });
   SampleScale out;
+  // The area densities integrate to 1 over [0, 1], so the grains per unit area are the total.
   out.mean_area = 1.0 / inverse.total();
   // lambda(u) d(u) is a quadratic between the custom table's points (one piece for cases A and
   // B), with its maximum inside a piece in case B (d grows while lambda falls). It is searched on

@@ -14,6 +14,11 @@
 // At S = 0 (dmin = dmax) u is a latent variable: d = d_bar for every grain and lambda is still
 // drawn from u, so the sample still spans lambda_min..lambda_max, with areas uniform in u.
 // Cases A and B then give the same sample (see draw_grains).
+//
+// A custom grading (RunParams::psd, a table of (u, passing): the share of the grains' area
+// below u, linear in between) replaces "uniform by area": the area share of an interval of u is
+// the table's rise over it, so the number density of u is proportional to the table's slope
+// over A(u). The table (0, 0), (1, 1) is the uniform grading. At S = 0 the table is not used.
 #pragma once
 
 #include <cstdint>
@@ -67,7 +72,7 @@ double lambda_of_u(const RunParams& p, double u);
 
 // p.particles grains drawn with a std::mt19937_64 seeded with p.seed, in random order.
 // Uses p.shape_case, size_span, lambda_min, lambda_max (cases A and B), custom_lambda (case
-// Custom), particles and seed; nothing else.
+// Custom), psd, particles and seed; nothing else.
 //
 // Sampling: the number distribution function F(u) of u (density proportional to 1 / A(u)) is
 // tabulated on a fine grid and inverted; grain k takes the quantile u = F^-1((k + j) / N) with
@@ -92,8 +97,9 @@ double lambda_of_u(const RunParams& p, double u);
 //
 // Throws std::invalid_argument naming the field: size_span outside [0, 0.95]; for cases A and
 // B lambda_min < 1 or lambda_max outside [lambda_min, 10]; for case Custom custom_lambda empty,
-// u outside [0, 1] or not strictly ascending, lambda outside [1, 10]; particles outside
-// [1, 200000]; mean_size not positive and finite.
+// u outside [0, 1] or not strictly ascending, lambda outside [1, 10]; a psd of fewer than 2
+// points, not from (0, 0) to (1, 1), u not strictly ascending or passing decreasing; particles
+// outside [1, 200000]; mean_size not positive and finite.
 std::vector<GrainDraw> draw_grains(const RunParams& p, double mean_size = 1.0);
 
 // The number mean <d> of the sizes (the length of the inertial number); 0 for no grains.

@@ -106,6 +106,9 @@ std::vector<RunParams> expand_runs(const Study& study) {
   base.custom_lambda.reserve(static_cast<std::size_t>(s.custom_lambda_size()));
   for (const auto& point : s.custom_lambda())
     base.custom_lambda.emplace_back(point.u(), point.lambda());
+  base.psd.reserve(static_cast<std::size_t>(s.psd_size()));
+  for (const auto& point : s.psd())
+    base.psd.emplace_back(point.u(), point.passing());
   base.particles = s.particles();
   base.friction = s.friction();
   base.wall_friction = s.wall_friction();
@@ -133,6 +136,9 @@ std::vector<RunParams> expand_runs(const Study& study) {
       // At S = 0 case B draws case A's sample, grain for grain: the run is case A's, so it
       // hashes as that run and is computed once for both cases.
       run.shape_case = drawn_shape_case(run.shape_case, run.size_span);
+      // At S = 0 every grain has one size and the grading does not matter (protocol/sample.hpp):
+      // the run is the run without it.
+      if (run.size_span == 0.0) run.psd.clear();
       runs.push_back(std::move(run));
     }
   }
@@ -142,7 +148,7 @@ std::vector<RunParams> expand_runs(const Study& study) {
 std::string canonical_run_text(const RunParams& run) {
   // One name per field of RunParams: this stops compiling when a field is added or removed,
   // so that the canonical text (and its format line) is updated with it.
-  const auto& [shape_case, size_span, lambda_min, lambda_max, custom_lambda, particles, seed,
+  const auto& [shape_case, size_span, lambda_min, lambda_max, custom_lambda, psd, particles, seed,
                friction, wall_friction, inertial_number, pressure, target_strain, time_step,
                tolerance, max_iterations, theta, solver_method, output_every_strain,
                checkpoint_every_strain] = run;
@@ -163,6 +169,18 @@ std::string canonical_run_text(const RunParams& run) {
     append_double(out, custom_lambda[i].second);
   }
   out += '\n';
+  // Only a custom grading has this line, so the texts (and hashes) of the runs drawn uniformly
+  // by area are those they had before gradings could be given.
+  if (!psd.empty()) {
+    out += "psd=";
+    for (std::size_t i = 0; i < psd.size(); ++i) {
+      if (i > 0) out += ',';
+      append_double(out, psd[i].first);
+      out += ':';
+      append_double(out, psd[i].second);
+    }
+    out += '\n';
+  }
   line(out, "particles", particles);
   line(out, "seed", seed);
   line(out, "friction", friction);
@@ -193,6 +211,11 @@ class CanonicalReader {
     const std::string_view l = next_line();
     if (l != kFormat)
       bad("the format line is \"" + std::string(l) + "\", not \"" + std::string(kFormat) + "\"");
+  }
+  // Whether the next line is KEY=... (an optional line).
+  bool next_is(std::string_view key) const {
+    return rest_.size() > key.size() && rest_.substr(0, key.size()) == key &&
+           rest_[key.size()] == '=';
   }
   std::string_view value(std::string_view key) {
     const std::string_view l = next_line();
@@ -243,6 +266,27 @@ class CanonicalReader {
   int line_ = 0;
 };
 
+// A table line KEY=a:b,c:d,... (empty allowed).
+std::vector<std::pair<double, double>> read_pairs(CanonicalReader& in, std::string_view key,
+                                                  std::string_view form) {
+  std::vector<std::pair<double, double>> out;
+  std::string_view table = in.value(key);
+  const std::string k(key);
+  while (!table.empty()) {
+    const std::size_t comma = table.find(',');
+    const std::string_view pair = table.substr(0, comma);
+    const std::size_t colon = pair.find(':');
+    if (colon == std::string_view::npos)
+      in.bad(k + " entry \"" + std::string(pair) + "\" is not " + std::string(form));
+    out.emplace_back(in.to_double(k + " first", pair.substr(0, colon)),
+                     in.to_double(k + " second", pair.substr(colon + 1)));
+    if (comma == std::string_view::npos) break;
+    table.remove_prefix(comma + 1);
+    if (table.empty()) in.bad(k + " ends with a comma");
+  }
+  return out;
+}
+
 }  // namespace
 
 RunParams parse_canonical_run_text(std::string_view text) {
@@ -261,18 +305,10 @@ RunParams parse_canonical_run_text(std::string_view text) {
   p.size_span = in.real("size_span");
   p.lambda_min = in.real("lambda_min");
   p.lambda_max = in.real("lambda_max");
-  std::string_view table = in.value("custom_lambda");
-  while (!table.empty()) {
-    const std::size_t comma = table.find(',');
-    const std::string_view pair = table.substr(0, comma);
-    const std::size_t colon = pair.find(':');
-    if (colon == std::string_view::npos)
-      in.bad("custom_lambda entry \"" + std::string(pair) + "\" is not u:lambda");
-    p.custom_lambda.emplace_back(in.to_double("custom_lambda u", pair.substr(0, colon)),
-                                 in.to_double("custom_lambda lambda", pair.substr(colon + 1)));
-    if (comma == std::string_view::npos) break;
-    table.remove_prefix(comma + 1);
-    if (table.empty()) in.bad("custom_lambda ends with a comma");
+  p.custom_lambda = read_pairs(in, "custom_lambda", "u:lambda");
+  if (in.next_is("psd")) {
+    p.psd = read_pairs(in, "psd", "u:passing");
+    if (p.psd.empty()) in.bad("psd is empty (the line is written only for a grading)");
   }
   p.particles = in.integer<int>("particles");
   p.seed = in.integer<std::uint64_t>("seed");

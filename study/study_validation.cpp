@@ -88,6 +88,8 @@ void require_representative(const granular::v1::Study& study, double lambda_min,
   p.lambda_max = lambda_max;
   for (const auto& point : study.custom_lambda())
     p.custom_lambda.emplace_back(point.u(), point.lambda());
+  for (const auto& point : study.psd())
+    p.psd.emplace_back(point.u(), point.passing());
   int worst = -1;
   SampleScale need;
   for (int i = 0; i < study.size_spans_size(); ++i) {
@@ -196,6 +198,43 @@ void validate_study(const granular::v1::Study& study) {
     refuse("custom_lambda",
            "is only for case CUSTOM (case is " + Study::ShapeCase_Name(shape_case) + ")",
            std::to_string(table.size()) + (table.size() == 1 ? " point" : " points"));
+  }
+
+  const auto& psd = study.psd();
+  if (!psd.empty()) {
+    if (psd.size() < 2)
+      refuse("psd", "needs at least 2 points, (0, 0) and (1, 1), or none", "1 point");
+    if (static_cast<std::size_t>(psd.size()) > kMaxPsdPoints)
+      refuse("psd", "must have at most " + std::to_string(kMaxPsdPoints) + " points",
+             std::to_string(psd.size()));
+    for (int i = 0; i < psd.size(); ++i) {
+      const std::string at = indexed("psd", i);
+      if (!psd[i].has_u()) refuse(at + ".u", "is required", "none");
+      if (!psd[i].has_passing()) refuse(at + ".passing", "is required", "none");
+      const double u = psd[i].u(), passing = psd[i].passing();
+      require_in(at + ".u", u, 0.0, 1.0);
+      require_in(at + ".passing", passing, 0.0, 1.0);
+      if (i > 0 && !(u > psd[i - 1].u()))
+        refuse(
+            at + ".u",
+            "must be greater than psd[" + std::to_string(i - 1) + "].u = " + show(psd[i - 1].u()),
+            show(u));
+      if (i > 0 && passing < psd[i - 1].passing())
+        refuse(at + ".passing",
+               "must not be below psd[" + std::to_string(i - 1) +
+                   "].passing = " + show(psd[i - 1].passing()),
+               show(passing));
+    }
+    const int last = psd.size() - 1;
+    if (psd[0].u() != 0.0) refuse("psd[0].u", "must be 0 (the smallest size)", show(psd[0].u()));
+    if (psd[0].passing() != 0.0)
+      refuse("psd[0].passing", "must be 0 (no area below the smallest size)",
+             show(psd[0].passing()));
+    if (psd[last].u() != 1.0)
+      refuse(indexed("psd", last) + ".u", "must be 1 (the largest size)", show(psd[last].u()));
+    if (psd[last].passing() != 1.0)
+      refuse(indexed("psd", last) + ".passing", "must be 1 (all the area below the largest size)",
+             show(psd[last].passing()));
   }
 
   const int particles = study.has_particles() ? study.particles() : d.particles;

@@ -11,6 +11,7 @@ namespace granular {
 // Limits beyond the physical ranges, so that no absurd study reaches the queue.
 inline constexpr std::size_t kMaxRunsPerStudy = 100000;  // size_spans x seeds
 inline constexpr std::size_t kMaxCustomLambdaPoints = 1000;
+inline constexpr std::size_t kMaxPsdPoints = 1000;
 inline constexpr std::size_t kMaxNameBytes = 256;
 inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 
@@ -29,6 +30,9 @@ inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 //                      given, u in [0, 1] strictly ascending, lambda in [1, 10];
 //                      A or B: must be empty (lambda_min/lambda_max are still checked for
 //                      CUSTOM, and carried into the runs, though the table replaces them)
+//   psd                empty, or 2 to kMaxPsdPoints points, each with u and passing given, u
+//                      in [0, 1] strictly ascending from 0 to 1, passing in [0, 1] never
+//                      decreasing from 0 to 1
 //   particles          in [50, 200000], and, checked after every other field, at least the
 //                      min_particles of sample_scale (protocol/sample.hpp) for every S: enough
 //                      grains for a packed cell kMinCellInLongestGrains longest grains wide and

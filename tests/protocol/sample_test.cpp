@@ -415,6 +415,64 @@ TEST(Sample, ScaleMatchesTheGrainsDrawn) {
   EXPECT_NEAR(sample_scale(custom).longest, 0.9 * 6.0, 1e-12);
 }
 
+// A custom grading: each piece of the table holds its rise of the area, and none where the
+// table is flat.
+TEST(Sample, CustomGradingHoldsTheTablesAreaShares) {
+  for (const ShapeCase c : {ShapeCase::A, ShapeCase::B}) {
+    RunParams p = params(c, 0.5, 20000);
+    p.psd = {{0.0, 0.0}, {0.2, 0.5}, {0.6, 0.5}, {1.0, 1.0}};  // gap-graded: nothing in 0.2-0.6
+    const std::vector<GrainDraw> grains = draw_grains(p);
+    const double dmin = 0.5, dmax = 1.5;
+    double total = 0.0, below = 0.0, gap = 0.0, above_08 = 0.0;
+    for (const GrainDraw& g : grains) {
+      const double u = (g.d - dmin) / (dmax - dmin);
+      const double a = rcr_area(g.d, g.lambda);
+      total += a;
+      if (u < 0.2) below += a;
+      if (u > 0.2 + 1e-6 && u < 0.6 - 1e-6) gap += a;
+      if (u >= 0.8) above_08 += a;
+      EXPECT_NEAR(g.lambda, lambda_of_u(p, u), 1e-9);
+    }
+    EXPECT_NEAR(below / total, 0.5, 0.005) << name(c);
+    EXPECT_EQ(gap, 0.0) << name(c);
+    EXPECT_NEAR(above_08 / total, 0.25, 0.005) << name(c);  // half of the last piece's 0.5
+    // The scale follows the grading: the mean area of the grains drawn.
+    EXPECT_NEAR(total / double(grains.size()), sample_scale(p).mean_area,
+                1e-3 * sample_scale(p).mean_area)
+        << name(c);
+  }
+  // The uniform table is the sample without one, bit for bit; at S = 0 a table is not used.
+  RunParams uniform = params(ShapeCase::A, 0.7, 500, 3), none = uniform;
+  uniform.psd = {{0.0, 0.0}, {1.0, 1.0}};
+  const auto a = draw_grains(uniform), b = draw_grains(none);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].d, b[i].d);
+    EXPECT_EQ(a[i].lambda, b[i].lambda);
+  }
+  RunParams zero = params(ShapeCase::B, 0.0, 500, 3), plain = zero;
+  zero.psd = {{0.0, 0.0}, {0.1, 0.9}, {1.0, 1.0}};
+  const auto z = draw_grains(zero), w = draw_grains(plain);
+  for (std::size_t i = 0; i < z.size(); ++i)
+    EXPECT_EQ(z[i].lambda, w[i].lambda);
+  // A table that is not a grading is refused, naming the point.
+  const auto refused = [](std::vector<std::pair<double, double>> table, const std::string& field) {
+    RunParams p = params(ShapeCase::A, 0.5, 100);
+    p.psd = std::move(table);
+    try {
+      draw_grains(p);
+      ADD_FAILURE() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  refused({{0.0, 0.0}}, "psd");
+  refused({{0.0, 0.1}, {1.0, 1.0}}, "psd[0]");
+  refused({{0.0, 0.0}, {0.5, 0.6}, {0.5, 0.7}, {1.0, 1.0}}, "psd[2].u");
+  refused({{0.0, 0.0}, {0.5, 0.6}, {0.7, 0.4}, {1.0, 1.0}}, "psd[2].passing");
+  refused({{0.0, 0.0}, {0.5, 0.6}, {1.0, 0.9}}, "psd[2]");
+}
+
 TEST(Sample, ScaleIgnoresTheParticleCountAndValidatesTheRest) {
   RunParams p = params(ShapeCase::A, 0.6, 0);  // no grains asked for: the scale still exists
   EXPECT_EQ(sample_scale(p).min_particles, 334);

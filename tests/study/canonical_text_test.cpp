@@ -30,6 +30,11 @@ void expect_same(const RunParams& a, const RunParams& b) {
     EXPECT_TRUE(same_bits(a.custom_lambda[i].first, b.custom_lambda[i].first));
     EXPECT_TRUE(same_bits(a.custom_lambda[i].second, b.custom_lambda[i].second));
   }
+  ASSERT_EQ(a.psd.size(), b.psd.size());
+  for (std::size_t i = 0; i < a.psd.size(); ++i) {
+    EXPECT_TRUE(same_bits(a.psd[i].first, b.psd[i].first));
+    EXPECT_TRUE(same_bits(a.psd[i].second, b.psd[i].second));
+  }
   EXPECT_EQ(a.particles, b.particles);
   EXPECT_EQ(a.seed, b.seed);
   for (auto m : {&RunParams::friction, &RunParams::wall_friction, &RunParams::inertial_number,
@@ -53,6 +58,9 @@ TEST(CanonicalText, RandomRunsReadBackBitForBit) {
     if (p.shape_case == ShapeCase::Custom)
       for (int i = 0; i < k % 5 + 1; ++i)
         p.custom_lambda.emplace_back(u(rng), 1.0 + 9.0 * u(rng));
+    if (k % 4 == 1)
+      for (int i = 0; i < k % 6 + 2; ++i)
+        p.psd.emplace_back(u(rng), u(rng));
     p.particles = 1 + int(rng() % 100000);
     p.seed = rng();
     p.friction = u(rng);

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "protocol/sample.hpp"
 #include "study/sha256.hpp"
 #include "study/study_json.hpp"
 #include "study/study_runs.hpp"
@@ -328,6 +329,15 @@ struct BadStudy {
   std::function<void(Study&)> spoil;
 };
 
+void set_psd(Study& s, std::vector<std::pair<double, double>> points) {
+  s.clear_psd();
+  for (const auto& [u, passing] : points) {
+    auto* p = s.add_psd();
+    p->set_u(u);
+    p->set_passing(passing);
+  }
+}
+
 void set_custom(Study& s, std::vector<std::pair<double, double>> points) {
   s.set_case_(Study::CUSTOM);
   s.clear_custom_lambda();
@@ -410,6 +420,39 @@ TEST(StudyValidation, EveryRuleRefusedNamingTheField) {
        [](Study& s) {
          s.set_lambda_min(6.0);
          s.clear_lambda_max();
+       }},
+      {"psd", "1 point",
+       [](Study& s) {
+         set_psd(s, {{0, 0}});
+       }},
+      {"psd[0].passing", "0.1",
+       [](Study& s) {
+         set_psd(s, {{0, 0.1}, {1, 1}});
+       }},
+      {"psd[0].u", "0.2",
+       [](Study& s) {
+         set_psd(s, {{0.2, 0}, {1, 1}});
+       }},
+      {"psd[2].u", "0.5",
+       [](Study& s) {
+         set_psd(s, {{0, 0}, {0.5, 0.5}, {0.5, 0.6}, {1, 1}});
+       }},
+      {"psd[2].passing", "0.4",
+       [](Study& s) {
+         set_psd(s, {{0, 0}, {0.5, 0.5}, {0.7, 0.4}, {1, 1}});
+       }},
+      {"psd[2].passing", "0.9",
+       [](Study& s) {
+         set_psd(s, {{0, 0}, {0.5, 0.5}, {1, 0.9}});
+       }},
+      {"psd[1].u", "1.5",
+       [](Study& s) {
+         set_psd(s, {{0, 0}, {1.5, 1}});
+       }},
+      {"psd[1].passing", "none",
+       [](Study& s) {
+         set_psd(s, {{0, 0}, {1, 1}});
+         s.mutable_psd(1)->clear_passing();
        }},
       {"custom_lambda", "1 point", [](Study& s) { s.add_custom_lambda()->set_lambda(2.0); }},
       {"custom_lambda", "none", [](Study& s) { set_custom(s, {}); }},
@@ -754,6 +797,14 @@ TEST(RunHash, EveryFieldChangesIt) {
       {"custom_lambda lambda", [](RunParams& r) { r.custom_lambda[1].second = 4.0; }},
       {"custom_lambda extra point", [](RunParams& r) { r.custom_lambda.emplace_back(1.0, 5.0); }},
       {"custom_lambda empty", [](RunParams& r) { r.custom_lambda.clear(); }},
+      {"psd",
+       [](RunParams& r) {
+         r.psd = {{0.0, 0.0}, {0.5, 0.7}, {1.0, 1.0}};
+       }},
+      {"psd passing",
+       [](RunParams& r) {
+         r.psd = {{0.0, 0.0}, {0.5, 0.6}, {1.0, 1.0}};
+       }},
       {"particles", [](RunParams& r) { r.particles = 1001; }},
       {"seed", [](RunParams& r) { r.seed = 2; }},
       {"friction", [](RunParams& r) { r.friction = 0.3; }},
@@ -1015,6 +1066,49 @@ TEST(StudyJson, TextThatIsNotUtf8IsRefusedNamingTheByte) {
       refusal([] { parse_study_json("{\"case\":\"A\",\"sizeSpans\":[0.1],\"name\":\"a\xff\"}"); });
   EXPECT_EQ(e.field, "");
   EXPECT_NE(std::string(e.what()).find("not UTF-8 at byte 39"), std::string::npos) << e.what();
+}
+
+}  // namespace
+}  // namespace granular
+
+namespace granular {
+namespace {
+
+// A custom grading goes into every run with S > 0 and into its hash; a run at S = 0 (one size)
+// is the run without it, as is a study without a table (its texts unchanged by the field).
+TEST(StudyRuns, CustomGradingReachesTheRunsAboveZeroSpan) {
+  const std::string grading =
+      R"(,"psd":[{"u":0,"passing":0},{"u":0.3,"passing":0.6},{"u":1,"passing":1}])";
+  const std::string base = R"({"case":"A","sizeSpans":[0,0.5],"seeds":[2],"particles":400)";
+  const auto with = expand_runs(parse_study_json(base + grading + "}"));
+  const auto without = expand_runs(parse_study_json(base + "}"));
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_TRUE(with[0].psd.empty());
+  EXPECT_EQ(canonical_run_hash(with[0]), canonical_run_hash(without[0]));
+  ASSERT_EQ(with[1].psd.size(), 3u);
+  EXPECT_EQ(with[1].psd[1], (std::pair{0.3, 0.6}));
+  EXPECT_NE(canonical_run_hash(with[1]), canonical_run_hash(without[1]));
+  EXPECT_NE(canonical_run_text(with[1]).find("\npsd=0:0,0.3:0.6,1:1\n"), std::string::npos)
+      << canonical_run_text(with[1]);
+  EXPECT_EQ(canonical_run_text(without[1]).find("psd="), std::string::npos);
+  // The grading changes how many grains a span needs: with most of the area in the smallest
+  // grains the mean grain is smaller, so a cell as many longest grains wide takes more of them.
+  RunParams uniform;
+  uniform.size_span = 0.9;
+  RunParams fines = uniform;
+  fines.psd = {{0.0, 0.0}, {0.1, 0.8}, {1.0, 1.0}};
+  const int enough = sample_scale(uniform).min_particles;
+  EXPECT_GT(sample_scale(fines).min_particles, enough);
+  const std::string study =
+      R"({"case":"A","sizeSpans":[0.9],"particles":)" + std::to_string(enough);
+  EXPECT_NO_THROW(validate_study(parse_study_json(study + "}")));
+  try {
+    validate_study(parse_study_json(
+        study + R"(,"psd":[{"u":0,"passing":0},{"u":0.1,"passing":0.8},{"u":1,"passing":1}]})"));
+    ADD_FAILURE() << "too few grains for the grading accepted";
+  } catch (const StudyError& e) {
+    EXPECT_EQ(e.field, "particles") << e.what();
+  }
 }
 
 }  // namespace
