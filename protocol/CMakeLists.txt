@@ -7,6 +7,7 @@ add_library(granular_protocol STATIC
   run_health.cpp
   run_results.cpp
   sample.cpp
+  scaled_samples.cpp
   shear_checkpoint.cpp
   simple_shear.cpp
   world_connectivity.cpp
