@@ -116,9 +116,11 @@ void register_campaign_command(CLI::App& app, Commands& commands) {
       ->check(CLI::Range(1, 1000));
   paper->add_flag("--dry-run", args->dry_run, "Print the studies (with --json: their files)");
   paper->add_flag("--json", args->json, "Print the answer as JSON");
-  commands.push_back({paper, [args](Connection& c, std::ostream& out, std::ostream& err) {
+  commands.push_back({paper,
+                      [args](Connection& c, std::ostream& out, std::ostream& err) {
                         return submit_campaign(c, *args, out, err);
-                      }});
+                      },
+                      [args] { return args->dry_run; }});
 }
 
 }  // namespace granular::client

@@ -22,6 +22,9 @@ namespace granular::client {
 struct Command {
   CLI::App* app = nullptr;
   std::function<int(Connection&, std::ostream& out, std::ostream& err)> run;
+  // True (after parsing) when this call talks to no server (e.g. a dry run): main then reads
+  // no token or TLS file, and the connection it passes is never dialled.
+  std::function<bool()> offline = nullptr;
 };
 using Commands = std::vector<Command>;
 

@@ -69,6 +69,12 @@ int main(int argc, char** argv) {
 
   std::string address;
   try {
+    const auto timeout = std::chrono::milliseconds(std::llround(timeout_s * 1000.0));
+    for (const Command& command : commands)
+      if (command.app->parsed() && command.offline && command.offline()) {
+        Connection none("127.0.0.1:1", timeout);  // never dialled
+        return command.run(none, std::cout, std::cerr);
+      }
     address = resolve_address(server, std::getenv(kServerEnv));
     granular::access::ClientSecurity security;
     try {
@@ -76,8 +82,7 @@ int main(int argc, char** argv) {
     } catch (const std::runtime_error& e) {
       throw ClientError(kExitBadRequest, e.what());
     }
-    Connection connection(address, std::chrono::milliseconds(std::llround(timeout_s * 1000.0)),
-                          security);
+    Connection connection(address, timeout, security);
     for (const Command& command : commands)
       if (command.app->parsed()) return command.run(connection, std::cout, std::cerr);
     return kExitFailure;  // unreachable: require_subcommand(1)

@@ -13,6 +13,9 @@ using nlohmann::json;
 
 namespace {
 
+// A steady window of more frames is sampled at this many, evenly.
+constexpr int kReportWindowFrames = 50;
+
 double number(const json& j, const std::string& what) {
   if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();
   if (!j.is_number())
@@ -65,6 +68,8 @@ report::RunMicro micro_from_window_json(const report::RunKey& key, const json& w
   m.theta_length = scalar(w, "moments.theta_l");
   m.orientation = scalar(w, "orientation.mean_angle");
   const json& classes = member(w, "classes", "");
+  if (!classes.is_array())
+    throw std::invalid_argument("the window's analysis: classes is not a list");
   for (std::size_t k = 0; k < classes.size(); ++k) {
     const std::string n = "class." + std::to_string(k) + ".";
     report::ClassSteady c;
@@ -89,6 +94,7 @@ report::RunMicro fetch_run_micro(Connection& connection, const report::RunKey& k
   request.set_from_strain(from_strain);
   request.set_bins(36);
   request.set_class_width(1.0);
+  request.set_max_frames(kReportWindowFrames);
   v1::QueryFrameResponse window;
   {
     grpc::ClientContext context;

@@ -53,7 +53,7 @@ std::string settings_line(const v1::StudyRecord& record) {
          (s.seeds_size() == 1 ? " seed" : " seeds");
 }
 
-// The pictures of samples (paper Figs. 3, 7 and 11): per case, the first seed's last frame at
+// The pictures of samples (as the paper's Figs. 7 and 11): per case, the first seed's last frame at
 // the spans nearest 0, 0.4, 0.7 and 0.8, floating grains dark and the force network drawn.
 std::vector<report::Figure> sample_pictures(Connection& connection,
                                             const std::vector<report::RunSteady>& runs) {

@@ -68,11 +68,14 @@ void validate(const RunParams& p, double mean_size, bool check_particles = true)
       if (i > 0 && !(passing >= p.psd[i - 1].second))
         invalid(at + ".passing", "never decreasing along the table", passing);
     }
-    if (p.psd.front() != std::pair{0.0, 0.0})
-      invalid("psd[0]", "(0, 0): u and passing", p.psd.front().first + p.psd.front().second);
-    if (p.psd.back() != std::pair{1.0, 1.0})
-      invalid("psd[" + std::to_string(p.psd.size() - 1) + "]", "(1, 1): u and passing",
-              p.psd.back().first * p.psd.back().second);
+    const std::string last = "psd[" + std::to_string(p.psd.size() - 1) + "]";
+    if (p.psd.front().first != 0.0)
+      invalid("psd[0].u", "0 (the smallest size)", p.psd.front().first);
+    if (p.psd.front().second != 0.0)
+      invalid("psd[0].passing", "0 (no area below the smallest size)", p.psd.front().second);
+    if (p.psd.back().first != 1.0) invalid(last + ".u", "1 (the largest size)", p.psd.back().first);
+    if (p.psd.back().second != 1.0)
+      invalid(last + ".passing", "1 (all the area below the largest size)", p.psd.back().second);
   }
   if (check_particles && (p.particles < 1 || p.particles > kMaxParticles))
     invalid("particles", "in [1, " + std::to_string(kMaxParticles) + "]", p.particles);
@@ -80,60 +83,85 @@ void validate(const RunParams& p, double mean_size, bool check_particles = true)
     invalid("mean_size", "positive and finite", mean_size);
 }
 
-// The area density of the grading at u: the slope of the psd table's piece holding u (the
-// pieces are half-open [u_k, u_k+1), the last one closed); 1 without a table, and at S = 0,
-// where every grain has one size and the latent u stays uniform by area (so that case B there
-// is still case A's sample, see draw_grains).
-double area_density(const RunParams& p, double u) {
-  const auto& t = p.psd;
-  if (t.empty() || p.size_span == 0.0) return 1.0;
+// The area density of the grading over a piece [u_k, u_k+1) of its table: the piece's slope.
+// `u` is a point inside the piece (never one of the table's points, so no side is in doubt).
+double piece_slope(const std::vector<std::pair<double, double>>& t, double u) {
   const auto hi = std::upper_bound(t.begin() + 1, t.end() - 1, u,
                                    [](double x, const auto& point) { return x < point.first; });
   const auto lo = hi - 1;
   return (hi->second - lo->second) / (hi->first - lo->first);
 }
 
-// The inverse of the number distribution function of the normalised size u, whose density is
-// proportional to density(u) = area_density(u) / area(u), tabulated at u_i = i / M. With a psd
-// table the density jumps at the table's points; Simpson's rule across a jump errs by at most
-// that interval's share (2^-16 of the range), and where the density is 0 (a flat piece of the
-// table) F is flat and no quantile falls inside.
+// The inverse of the number distribution function F of the normalised size u, whose density is
+// proportional to w(u) / area(u): w the grading's area density (1 for the uniform grading),
+// piecewise constant between the points of a psd table.
+//
+// Without a table F is tabulated at u_i = i / M by Simpson's rule on 1 / area. With one, the
+// nodes are that grid and the table's points, so that every interval lies inside one piece of
+// the grading: its w is the piece's slope (taken at the interval's midpoint), F is exact to
+// Simpson's error however narrow a piece is, and no quantile falls inside a flat piece (w = 0,
+// F flat there). Tabulating on the grid alone missed pieces narrower than an interval.
 class InverseCdf {
  public:
-  template <typename DensityOfU>
-  explicit InverseCdf(DensityOfU density) : cdf_(kTableIntervals + 1, 0.0) {
+  // `table`: the grading's points, or empty for the uniform grading. At S = 0 the caller passes
+  // none (every grain has one size; the latent u stays uniform by area).
+  template <typename AreaOfU>
+  InverseCdf(AreaOfU area, const std::vector<std::pair<double, double>>& table) {
     const double h = 1.0 / kTableIntervals;
-    double f_lo = density(0.0);
-    for (int i = 0; i < kTableIntervals; ++i) {
-      const double u_lo = i * h;
-      const double u_hi = i + 1 == kTableIntervals ? 1.0 : (i + 1) * h;
-      const double f_mid = density(0.5 * (u_lo + u_hi));
-      const double f_hi = density(u_hi);
-      cdf_[i + 1] = cdf_[i] + (u_hi - u_lo) / 6.0 * (f_lo + 4.0 * f_mid + f_hi);
+    if (!table.empty()) {
+      for (int i = 0; i <= kTableIntervals; ++i)
+        nodes_.push_back(i == kTableIntervals ? 1.0 : i * h);
+      for (const auto& point : table)
+        nodes_.push_back(point.first);
+      std::sort(nodes_.begin(), nodes_.end());
+      nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
+    }
+    const std::size_t intervals = nodes_.empty() ? kTableIntervals : nodes_.size() - 1;
+    cdf_.assign(intervals + 1, 0.0);
+    const auto node = [&](std::size_t i) {
+      return nodes_.empty() ? (i == intervals ? 1.0 : static_cast<double>(i) * h) : nodes_[i];
+    };
+    double f_lo = 1.0 / area(0.0);
+    for (std::size_t i = 0; i < intervals; ++i) {
+      const double u_lo = node(i), u_hi = node(i + 1);
+      const double mid = 0.5 * (u_lo + u_hi);
+      const double f_mid = 1.0 / area(mid);
+      const double f_hi = 1.0 / area(u_hi);
+      const double piece = (u_hi - u_lo) / 6.0 * (f_lo + 4.0 * f_mid + f_hi);
+      cdf_[i + 1] = cdf_[i] + (table.empty() ? piece : piece_slope(table, mid) * piece);
       f_lo = f_hi;
     }
   }
 
-  // F(1): the integral of 1 / area(u) over [0, 1].
+  // F(1): the integral of w(u) / area(u) over [0, 1].
   double total() const { return cdf_.back(); }
 
   // u with F(u) = q F(1), q in [0, 1).
   double operator()(double q) const {
     const double t = q * cdf_.back();
+    const std::size_t intervals = cdf_.size() - 1;
     // The interval [F_i, F_i+1) holding t: the last one starting at or below t, so never one
     // of zero width inside a flat stretch (F never decreases).
     const auto it = std::upper_bound(cdf_.begin(), cdf_.end(), t);
-    const auto i = static_cast<std::size_t>(
-        std::clamp<std::ptrdiff_t>(it - cdf_.begin() - 1, 0, kTableIntervals - 1));
+    const auto i = static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+        it - cdf_.begin() - 1, 0, static_cast<std::ptrdiff_t>(intervals) - 1));
     // F is linear to ~1e-4 of an interval inside one (the density barely changes over 2^-16).
     const double width = cdf_[i + 1] - cdf_[i];
     const double w = width > 0.0 ? std::clamp((t - cdf_[i]) / width, 0.0, 1.0) : 0.0;
-    return std::min(1.0, (static_cast<double>(i) + w) / kTableIntervals);
+    if (nodes_.empty()) return std::min(1.0, (static_cast<double>(i) + w) / kTableIntervals);
+    return std::min(1.0, nodes_[i] + w * (nodes_[i + 1] - nodes_[i]));
   }
 
  private:
+  std::vector<double> nodes_;  // empty: the grid i / M
   std::vector<double> cdf_;
 };
+
+// The grading the sample is drawn with: none at S = 0 (see InverseCdf).
+const std::vector<std::pair<double, double>>& grading(const RunParams& p) {
+  static const std::vector<std::pair<double, double>> uniform;
+  return p.size_span == 0.0 ? uniform : p.psd;
+}
 
 }  // namespace
 
@@ -169,9 +197,8 @@ std::vector<GrainDraw> draw_grains(const RunParams& p, double mean_size) {
   RunParams rule = p;
   rule.shape_case = drawn_shape_case(p.shape_case, p.size_span);
 
-  const InverseCdf inverse([&](double u) {
-    return area_density(p, u) / rcr_area(dmin + u * span, lambda_of_u(rule, u));
-  });
+  const InverseCdf inverse(
+      [&](double u) { return rcr_area(dmin + u * span, lambda_of_u(rule, u)); }, grading(p));
 
   std::mt19937_64 rng(p.seed);
   const double offset = uniform01(rng);
@@ -192,8 +219,8 @@ SampleScale sample_scale(const RunParams& p, double mean_size) {
   const double span = 2.0 * mean_size * p.size_span;
   // Case B at S = 0 is drawn as case A (see draw_grains); the scale is the same either way, since
   // every grain has the same size.
-  const InverseCdf inverse(
-      [&](double u) { return area_density(p, u) / rcr_area(dmin + u * span, lambda_of_u(p, u)); });
+  const InverseCdf inverse([&](double u) { return rcr_area(dmin + u * span, lambda_of_u(p, u)); },
+                           grading(p));
   SampleScale out;
   // The area densities integrate to 1 over [0, 1], so the grains per unit area are the total.
   out.mean_area = 1.0 / inverse.total();

@@ -74,7 +74,8 @@ double lambda_of_u(const RunParams& p, double u);
 // Uses p.shape_case, size_span, lambda_min, lambda_max (cases A and B), custom_lambda (case
 // Custom), psd, particles and seed; nothing else.
 //
-// Sampling: the number distribution function F(u) of u (density proportional to 1 / A(u)) is
+// Sampling: the number distribution function F(u) of u (density proportional to 1 / A(u), times
+// the grading's slope with a psd table) is
 // tabulated on a fine grid and inverted; grain k takes the quantile u = F^-1((k + j) / N) with
 // ONE random offset j in [0, 1) shared by all k (systematic sampling). Every interval of u then
 // holds the expected number of grains rounded up or down, so its realised area share is off by
@@ -118,7 +119,8 @@ inline constexpr double kMinCellInLongestGrains = 2.5;
 // The scale of the samples p draws, from its size distribution alone (no grains drawn):
 //   longest     the longest grain length lambda(u) d(u) over u in [0, 1] (no drawn grain is
 //               longer: the systematic sampling stops short of u = 1);
-//   mean_area   the expected area of a grain, 1 / integral of 1 / A(u) du (sizes uniform by area);
+//   mean_area   the expected area of a grain, 1 / integral of w(u) / A(u) du (w the grading's
+//               area density: 1 for the uniform grading, the psd table's slope);
 //   min_particles  the fewest grains whose packed sample (solid fraction 0.8, as wide as high)
 //               is kMinCellInLongestGrains longest grains wide and high:
 //               ceil(0.8 (k longest)^2 / mean_area).

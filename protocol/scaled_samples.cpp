@@ -49,15 +49,18 @@ double solid_area(const RunParams& p) {
 int count_for(const RunParams& scaled, double f, double area) {
   const SampleScale s = sample_scale(scaled);
   const double n = std::round(area / (s.mean_area * f * f));
-  return std::max(s.min_particles, static_cast<int>(std::min<double>(n, kMaxParticles)));
+  if (!(n <= kMaxParticles))
+    throw std::invalid_argument("scaled samples: the prototype's solid area takes " +
+                                std::to_string(n) + " grains in a scaled sample, more than " +
+                                std::to_string(kMaxParticles));
+  return std::max(s.min_particles, static_cast<int>(n));
 }
 
 }  // namespace
 
 std::vector<ScaledSample> scaled_samples(const RunParams& prototype, double cut) {
   if (prototype.shape_case == ShapeCase::Custom)
-    throw std::invalid_argument(
-        "scaled samples: the prototype's case must be A or B (got CUSTOM)");
+    throw std::invalid_argument("scaled samples: the prototype's case must be A or B (got CUSTOM)");
   if (!prototype.psd.empty())
     throw std::invalid_argument(
         "scaled samples: the prototype must have the uniform grading (its psd has " +
@@ -65,7 +68,9 @@ std::vector<ScaledSample> scaled_samples(const RunParams& prototype, double cut)
   if (!(prototype.size_span > 0.0))
     refuse("size_span", "above 0 (one size has nothing to cut)", prototype.size_span);
   if (!(cut > 0.5 && cut < 1.0)) refuse("cut", "in (0.5, 1)", cut);
-  const double area = solid_area(prototype);  // validates the prototype as draw_grains does
+  if (prototype.particles < 1 || prototype.particles > kMaxParticles)
+    refuse("particles", "in [1, " + std::to_string(kMaxParticles) + "]", prototype.particles);
+  const double area = solid_area(prototype);  // validates the rest as draw_grains does
 
   const double s = prototype.size_span;
   const double dmin = 1.0 - s, dmax = 1.0 + s;
@@ -103,8 +108,8 @@ std::vector<ScaledSample> scaled_samples(const RunParams& prototype, double cut)
   RunParams replaced_redrawn = cut_run;
   replaced_redrawn.psd = psd;
   replaced_redrawn.shape_case = ShapeCase::Custom;
-  replaced_redrawn.custom_lambda = {{0.0, lambda(0.0)}, {band / cut, lambda(band)},
-                                    {1.0, lambda(1.0)}};
+  replaced_redrawn.custom_lambda = {
+      {0.0, lambda(0.0)}, {band / cut, lambda(band)}, {1.0, lambda(1.0)}};
   add(ScalingMethod::Replacement, ScaledShapes::Redrawn, replaced_redrawn, cut_unit);
 
   // Parallel gradation: the prototype itself in the unit 1 / (dmax / d_c).

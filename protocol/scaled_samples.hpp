@@ -52,8 +52,9 @@ struct ScaledSample {
 
 // The five scaled samples of `prototype` at `cut`, in the order scalping (kept, redrawn),
 // replacement (kept, redrawn), parallel. Throws std::invalid_argument naming the field for a
-// prototype of case CUSTOM, with a psd, at S = 0 or one that draw_grains refuses, and for a cut
-// outside (0.5, 1) (below 0.5 the replacement band would be the whole range).
+// prototype of case CUSTOM, with a psd, at S = 0 or one that draw_grains refuses, for a cut
+// outside (0.5, 1) (below 0.5 the replacement band would be the whole range), and when a scaled
+// sample would need more than kMaxParticles grains.
 std::vector<ScaledSample> scaled_samples(const RunParams& prototype, double cut);
 
 }  // namespace granular

@@ -1,5 +1,6 @@
 #include "report/figure.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -100,6 +101,9 @@ FigurePoint make_axial_point(int series, double x, const std::vector<MeanStd>& d
     unfolded.push_back({mean + fold(v.mean - mean), v.std});
   FigurePoint p = make_point(series, x, unfolded);
   p.mean = mean;  // the circular mean, not the mean of the unfolded values
+  // Axes that cancel out (e.g. 0 and 90 degrees) have no mean direction: the widest bar.
+  if (std::hypot(c, s) < 1e-9 * static_cast<double>(degrees.size()))
+    p.error = std::max(p.error, 90.0);
   return p;
 }
 

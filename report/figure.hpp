@@ -80,7 +80,7 @@ FigurePoint make_point(int series, double x, const std::vector<MeanStd>& values)
 
 // The same for axial directions in degrees (theta and theta + 180 the same): the mean on the
 // doubled-angle circle, placed in [centre - 90, centre + 90), and the spread of the folded
-// differences from it.
+// differences from it (a bar of 90 degrees at least when the axes cancel out and have no mean).
 FigurePoint make_axial_point(int series, double x, const std::vector<MeanStd>& degrees,
                              double centre);
 

@@ -138,7 +138,7 @@ void class_claims(Figure& z, Figure& c0, int c, const BySpan& runs) {
                .series = top_series,
                .text = "case A, S = " + fixed_text(top, 2) + ": Z_lambda increases with lambda"});
     const double x = nearest_x(z, top_series, 5.0);
-    if (std::isfinite(x))
+    if (std::isfinite(x) && std::abs(x - 5.0) <= 0.5)
       add_claim(z, {.kind = Claim::Value,
                     .series = top_series,
                     .at = x,
@@ -450,7 +450,8 @@ std::vector<Figure> microstructure_figures(const std::vector<RunMicro>& runs) {
                     .high = 150.0});
     add_claim(fig, {.kind = Claim::Constant,
                     .series = 2,
-                    .text = "case " + n + ": theta_ft is independent of S"});
+                    .text = "case " + n + ": theta_ft is independent of S (within 15 degrees)",
+                    .tolerance = 15.0});
     finish(std::move(fig));
   }
   // Fig. 18: q/p and its two predictions.
@@ -519,7 +520,7 @@ std::vector<Figure> microstructure_figures(const std::vector<RunMicro>& runs) {
     fig.error_kind = error_kind_text(fig.points);
     finish(std::move(fig));
   }
-  // The elongated grains' orientation, in (-90, 90] degrees from the horizontal.
+  // The elongated grains' orientation, in [-90, 90) degrees from the horizontal.
   section = "The orientation of the elongated grains";
   {
     Figure fig;

@@ -77,12 +77,16 @@ TrendCheck check(const Claim& claim, const std::vector<FigurePoint>& points) {
           hi = std::max(hi, p->x);
           mean += p->mean / double(own.size());
         }
-        const double change = (std::abs(b) + 2.0 * se) * (hi - lo);
-        t.verdict = std::abs(b) > 2.0 * se           ? Verdict::Contrary
-                    : change < 0.15 * std::abs(mean) ? Verdict::Reproduced
-                                                     : Verdict::NotResolved;
-        t.detail += "; over the range it may change by up to " + num(change) + " against " +
-                    num(0.15 * std::abs(mean)) + " (15 % of the mean)";
+        const double range = hi - lo;
+        const double most = (std::abs(b) + 2.0 * se) * range;
+        const double least = (std::abs(b) - 2.0 * se) * range;
+        const double allowed = claim.tolerance > 0.0 ? claim.tolerance : 0.15 * std::abs(mean);
+        t.verdict = least > allowed  ? Verdict::Contrary
+                    : most < allowed ? Verdict::Reproduced
+                                     : Verdict::NotResolved;
+        t.detail += "; over the range it changes by " + num(std::max(least, 0.0)) + " to " +
+                    num(most) + " against " + num(allowed) +
+                    (claim.tolerance > 0.0 ? std::string(" allowed") : " (15 % of the mean)");
         return t;
       }
       const double sign = claim.kind == Claim::Increases ? 1.0 : -1.0;
@@ -144,7 +148,9 @@ TrendCheck check(const Claim& claim, const std::vector<FigurePoint>& points) {
       for (const FigurePoint* p : own) {
         lo = std::min(lo, p->mean);
         hi = std::max(hi, p->mean);
-        if (p->mean + p->error < claim.value || p->mean - p->error > claim.high)
+        // A value that is not a number is not inside any range.
+        if (!std::isfinite(p->mean) || p->mean + p->error < claim.value ||
+            p->mean - p->error > claim.high)
           outside += (outside.empty() ? "" : ", ") + num(p->mean, 2) + " at " + num(p->x, 2);
       }
       t.verdict = outside.empty() ? Verdict::Agrees : Verdict::Differs;

@@ -6,9 +6,10 @@
 // bars say; unweighted, from the scatter alone, when some bar is zero), reproduced when it has
 // the paper's sign and is more than twice its standard error, contrary when it is that far the
 // other way, not resolved otherwise.
-// "Roughly constant": the same line; contrary when the slope is more than twice its standard
-// error either way, reproduced when the change it allows over the points' range (|slope| + 2
-// standard errors, times the range) is below 15 % of the mean, not resolved otherwise.
+// "Roughly constant": the same line. Over the points' range it changes by (|slope| -+ 2
+// standard errors) times the range: reproduced when even the most is below the change allowed
+// (`tolerance`, or 15 % of the mean when that is 0), contrary when even the least is above it,
+// not resolved otherwise.
 // "A minimum (maximum) near x0": a parabola fitted the same way, reproduced when it is convex
 // (concave) by more than twice the standard error of its curvature and its vertex lies within
 // `near` of x0; the right shape with the vertex elsewhere differs; the other shape is contrary.
@@ -27,12 +28,13 @@ namespace granular::report {
 
 struct Claim {
   enum Kind { Increases, Decreases, Constant, MinimumNear, MaximumNear, Value, Between } kind;
-  int series = 0;      // whose points
-  double at = 0.0;     // MinimumNear / MaximumNear: x0; Value: x
-  double value = 0.0;  // Value: v; Between: low
-  std::string text;    // the statement, as the report prints it
-  double high = 0.0;   // Between: high
-  double near = 0.15;  // MinimumNear / MaximumNear: how close the vertex must be
+  int series = 0;          // whose points
+  double at = 0.0;         // MinimumNear / MaximumNear: x0; Value: x
+  double value = 0.0;      // Value: v; Between: low
+  std::string text;        // the statement, as the report prints it
+  double high = 0.0;       // Between: high
+  double near = 0.15;      // MinimumNear / MaximumNear: how close the vertex must be
+  double tolerance = 0.0;  // Constant: the change allowed over the range; 0: 15 % of the mean
   // Only the points with x_from <= x <= x_to (e.g. "for S > 0.6").
   double x_from = -std::numeric_limits<double>::infinity();
   double x_to = std::numeric_limits<double>::infinity();

@@ -1,6 +1,7 @@
 #include "server/frame_queries.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "analysis/analysis_json.hpp"
@@ -15,6 +16,15 @@ namespace granular::server {
 namespace {
 
 constexpr std::size_t kMaxWindowFrames = 200;
+// Grains summed over a window's frames, all held at once (about 200 bytes each with contacts).
+constexpr std::size_t kMaxWindowGrains = 4'000'000;
+
+// A number as the request gave it, to the last digit.
+std::string shown(double v) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
 
 struct Selected {
   Frame frame;
@@ -53,24 +63,46 @@ v1::QueryFrameResponse query_window(const std::filesystem::path& path,
   if (req.has_frame())
     throw StudyError("frame", "frame and from_strain select differently: give one of them");
   const double from = req.from_strain();
-  if (!std::isfinite(from)) throw StudyError("from_strain", "from_strain must be a finite number");
+  if (!std::isfinite(from))
+    throw StudyError("from_strain", "from_strain " + shown(from) + " is not a finite number");
+  if (req.max_frames() < 0 || std::size_t(req.max_frames()) > kMaxWindowFrames)
+    throw StudyError("max_frames", "max_frames " + std::to_string(req.max_frames()) +
+                                       " is outside [0, " + std::to_string(kMaxWindowFrames) + "]");
   const archive::Reader reader = archive::Reader::open(path);
   const std::size_t count = reader.frame_count();
   std::size_t first = count;
   for (std::size_t k = count; k-- > 0;)
     if (reader.frame_strain(k) >= from - 1e-9) first = k;
-  // Every frame is held in memory at once: a bound keeps one request from taking the server's.
-  if (count - first > kMaxWindowFrames)
-    throw StudyError("from_strain", "from_strain " + std::to_string(from) + " takes " +
-                                        std::to_string(count - first) + " frames, more than " +
+  // The frames taken: all, or max_frames of them evenly spaced with the first and the last.
+  std::vector<std::size_t> taken;
+  const std::size_t in_window = count - first;
+  const std::size_t cap = req.max_frames() > 0 ? std::size_t(req.max_frames()) : 0;
+  if (cap > 0 && in_window > cap) {
+    for (std::size_t j = 0; j < cap; ++j)
+      taken.push_back(first + (cap == 1 ? in_window - 1 : j * (in_window - 1) / (cap - 1)));
+  } else {
+    for (std::size_t k = first; k < count; ++k)
+      taken.push_back(k);
+  }
+  // Every frame is held in memory at once: bounds keep one request from taking the server's.
+  if (taken.size() > kMaxWindowFrames)
+    throw StudyError("from_strain", "from_strain " + shown(from) + " takes " +
+                                        std::to_string(taken.size()) + " frames, more than " +
                                         std::to_string(kMaxWindowFrames) +
-                                        ": choose a later strain");
+                                        ": choose a later strain or set max_frames");
+  if (taken.size() * reader.grain_count() > kMaxWindowGrains)
+    throw StudyError("max_frames", std::to_string(taken.size()) + " frames of " +
+                                       std::to_string(reader.grain_count()) + " grains exceed " +
+                                       std::to_string(kMaxWindowGrains) +
+                                       " grains in one window: set a smaller max_frames");
   std::vector<Frame> frames;
-  for (std::size_t k = first; k < count; ++k)
+  for (const std::size_t k : taken)
     frames.push_back(reader.frame(k));
   if (frames.empty())
-    throw db::NotFound("the archive " + path.filename().string() + " holds no frame at strain " +
-                       std::to_string(from) + " or later (" + std::to_string(count) + " frames)");
+    throw db::NotFound(
+        "the archive " + path.filename().string() + " holds no frame at strain " + shown(from) +
+        " or later (" + std::to_string(count) + " frames, the last at strain " +
+        (count > 0 ? shown(reader.frame_strain(count - 1)) : std::string("-")) + ")");
   const WindowAnalysis w = analyze_window(frames, options);
   v1::QueryFrameResponse out;
   out.set_frame_index(int(first));
@@ -106,8 +138,10 @@ v1::QueryFrameResponse query_frame(const std::filesystem::path& archive,
     options.bins = req.bins();
   }
   if (req.class_width() != 0.0) {
-    if (!(req.class_width() > 0.0) || !std::isfinite(req.class_width()))
-      throw StudyError("class_width", "class_width must be a positive number");
+    // At least 0.01: at most 1 000 classes over the elongations 1 to 10.
+    if (!(req.class_width() >= 0.01 && req.class_width() <= 100.0))
+      throw StudyError("class_width",
+                       "class_width " + shown(req.class_width()) + " is outside [0.01, 100]");
     options.class_width = req.class_width();
   }
   AnalysisSection sections = AnalysisSection::All;

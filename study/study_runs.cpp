@@ -139,6 +139,10 @@ std::vector<RunParams> expand_runs(const Study& study) {
       // At S = 0 every grain has one size and the grading does not matter (protocol/sample.hpp):
       // the run is the run without it.
       if (run.size_span == 0.0) run.psd.clear();
+      // The table (0, 0), (1, 1) is the uniform grading: the same sample as no table, so the
+      // same run (one hash, computed once).
+      if (run.psd == std::vector<std::pair<double, double>>{{0.0, 0.0}, {1.0, 1.0}})
+        run.psd.clear();
       runs.push_back(std::move(run));
     }
   }

@@ -81,6 +81,14 @@ TEST_F(CampaignTest, PaperCampaignIsSubmittedOnceAndSharesTheZeroSpanRun) {
   EXPECT_NE(dry.out.find("10000"), std::string::npos) << dry.out;
   EXPECT_EQ(query_db(server().db_path(), "SELECT count(*) FROM studies")[0][0],
             std::to_string(expected.size()));
+  // A dry run reads no token: one that is missing stops a real submission, not a dry run.
+  const fs::path missing = dir() / "no-such-token";
+  const CliResult offline =
+      cli({"--token-file", missing.string(), "campaign", "paper", "--dry-run"});
+  EXPECT_EQ(offline.exit_code, 0) << offline.err;
+  const CliResult online = cli({"--token-file", missing.string(), "campaign", "paper"});
+  EXPECT_EQ(online.exit_code, 2) << online.err;
+  EXPECT_NE(online.err.find("no-such-token"), std::string::npos) << online.err;
 }
 
 }  // namespace

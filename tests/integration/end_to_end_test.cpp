@@ -126,12 +126,17 @@ TEST_F(EndToEndTest, TinyStudyRunsThroughTheCli) {
     ASSERT_GE(w["classes"].size(), 1u) << w["classes"].dump();  // disks: one class
     bool found = false;
     std::istringstream anisotropies(read_text(report / "anisotropies_A.csv"));
-    for (std::string row; std::getline(anisotropies, row);)
-      if (row.rfind("a_B,0.500,", 0) == 0) {
+    for (std::string row; std::getline(anisotropies, row);) {
+      std::vector<std::string> cells;  // quantity,size_span,runs,mean,error
+      std::istringstream in(row);
+      for (std::string cell; std::getline(in, cell, ',');)
+        cells.push_back(cell);
+      if (cells.size() == 5 && cells[0] == "a_B" && cells[1] == "0.500") {
         found = true;
-        const std::string mean = row.substr(0, row.rfind(',')).substr(row.find(",1,") + 3);
-        EXPECT_EQ(std::stod(mean), w["scalars"]["moments.a_B"]["mean"].get<double>()) << row;
+        EXPECT_EQ(cells[2], "1") << row;
+        EXPECT_EQ(std::stod(cells[3]), w["scalars"]["moments.a_B"]["mean"].get<double>()) << row;
       }
+    }
     EXPECT_TRUE(found) << read_text(report / "anisotropies_A.csv");
     // A window past the last frame is not found; a frame and a window at once are refused.
     const CliResult past = cli({"query", run["runId"], "--from-strain", "99"});

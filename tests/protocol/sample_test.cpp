@@ -441,15 +441,30 @@ TEST(Sample, CustomGradingHoldsTheTablesAreaShares) {
                 1e-3 * sample_scale(p).mean_area)
         << name(c);
   }
-  // The uniform table is the sample without one, bit for bit; at S = 0 a table is not used.
+  // The uniform table is the sample without one (to rounding); at S = 0 a table is not used.
   RunParams uniform = params(ShapeCase::A, 0.7, 500, 3), none = uniform;
   uniform.psd = {{0.0, 0.0}, {1.0, 1.0}};
   const auto a = draw_grains(uniform), b = draw_grains(none);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].d, b[i].d);
-    EXPECT_EQ(a[i].lambda, b[i].lambda);
+    EXPECT_NEAR(a[i].d, b[i].d, 1e-12);
+    EXPECT_NEAR(a[i].lambda, b[i].lambda, 1e-11);
   }
+  // A piece narrower than the table's grid step (2^-16) still holds its share: half the area
+  // in a step 1e-7 wide at u = 0.3, the rest spread over [0.3, 1].
+  RunParams step = params(ShapeCase::A, 0.5, 4000);
+  step.psd = {{0.0, 0.0}, {0.3, 0.0}, {0.3000001, 0.5}, {1.0, 1.0}};
+  const auto stepped = draw_grains(step);
+  double total_area = 0.0, at_step = 0.0;
+  for (const GrainDraw& g : stepped) {
+    const double u = (g.d - 0.5) / 1.0;
+    total_area += rcr_area(g.d, g.lambda);
+    if (u >= 0.3 - 1e-9 && u <= 0.3000001 + 1e-9) at_step += rcr_area(g.d, g.lambda);
+    EXPECT_GE(u, 0.3 - 1e-9);  // nothing below the step
+  }
+  EXPECT_NEAR(at_step / total_area, 0.5, 0.005);
+  EXPECT_NEAR(total_area / double(stepped.size()), sample_scale(step).mean_area,
+              2e-3 * sample_scale(step).mean_area);
   RunParams zero = params(ShapeCase::B, 0.0, 500, 3), plain = zero;
   zero.psd = {{0.0, 0.0}, {0.1, 0.9}, {1.0, 1.0}};
   const auto z = draw_grains(zero), w = draw_grains(plain);
@@ -467,10 +482,10 @@ TEST(Sample, CustomGradingHoldsTheTablesAreaShares) {
     }
   };
   refused({{0.0, 0.0}}, "psd");
-  refused({{0.0, 0.1}, {1.0, 1.0}}, "psd[0]");
+  refused({{0.0, 0.1}, {1.0, 1.0}}, "psd[0].passing");
   refused({{0.0, 0.0}, {0.5, 0.6}, {0.5, 0.7}, {1.0, 1.0}}, "psd[2].u");
   refused({{0.0, 0.0}, {0.5, 0.6}, {0.7, 0.4}, {1.0, 1.0}}, "psd[2].passing");
-  refused({{0.0, 0.0}, {0.5, 0.6}, {1.0, 0.9}}, "psd[2]");
+  refused({{0.0, 0.0}, {0.5, 0.6}, {1.0, 0.9}}, "psd[2].passing");
 }
 
 TEST(Sample, ScaleIgnoresTheParticleCountAndValidatesTheRest) {

@@ -95,9 +95,7 @@ TEST(ScaledSamples, ShapesAreKeptOrRedrawnToThePrototypesDistribution) {
   const RunParams proto = prototype(ShapeCase::A, 0.6, 6000);
   const double cut = 0.75, dmin = 0.4, dmax = 1.6;
   const std::vector<ScaledSample> scaled = scaled_samples(proto, cut);
-  const auto lambda_at = [&](double d) {
-    return lambda_of_u(proto, (d - dmin) / (dmax - dmin));
-  };
+  const auto lambda_at = [&](double d) { return lambda_of_u(proto, (d - dmin) / (dmax - dmin)); };
   // Kept: every grain has the elongation its size had in the prototype.
   for (const int k : {0, 2})
     for (const GrainDraw& g : in_prototype_unit(scaled[std::size_t(k)]))

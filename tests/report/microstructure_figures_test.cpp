@@ -169,12 +169,15 @@ TEST(MicrostructureFigures, EveryFigureOfBothCasesWithOnePointPerPlace) {
   EXPECT_EQ(figure(figures, "orientation").points.size(), 20u);
   EXPECT_EQ(figure(figures, "orientation_strain_B").points.size(), 110u);
   // The anisotropy CSV holds a_B of each run.
+  int a_b_rows = 0;
   for (const auto& row : csv_rows(figure(figures, "anisotropies_A").csv))
     if (row[0] == "a_B") {
+      ++a_b_rows;
       const double s = std::stod(row[1]);
       EXPECT_EQ(std::stod(row[3]), micro(0, std::round(s * 10) / 10, 1, Shape{}).a_branch.mean)
           << row[1];
     }
+  EXPECT_EQ(a_b_rows, 10);
   // A polar figure: four spans drawn (nearest 0, 0.3, 0.6, 0.9), 12 bins each in the CSV.
   const Figure& polar = figure(figures, "polar_branches_A");
   tinyxml2::XMLDocument doc;
