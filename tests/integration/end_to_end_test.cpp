@@ -153,6 +153,28 @@ TEST_F(EndToEndTest, TinyStudyRunsThroughTheCli) {
     EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << refused.error_message();
     EXPECT_NE(refused.error_message().find("from_strain"), std::string::npos)
         << refused.error_message();
+    // max_frames takes that many of the window's frames, the first and the last among them.
+    v1::QueryFrameRequest sampled;
+    sampled.set_run_id(run["runId"].get<std::string>());
+    sampled.set_from_strain(0.0);
+    sampled.set_what("stress");
+    v1::QueryFrameResponse all, two;
+    ASSERT_TRUE(server().studies()->QueryFrame(call_context().get(), sampled, &all).ok());
+    ASSERT_GE(all.window_frames(), 3) << all.ShortDebugString().substr(0, 300);
+    sampled.set_max_frames(2);
+    ASSERT_TRUE(server().studies()->QueryFrame(call_context().get(), sampled, &two).ok());
+    EXPECT_EQ(two.window_frames(), 2);
+    EXPECT_EQ(two.frame_index(), all.frame_index());
+    const json two_json = json::parse(two.analysis_json());
+    EXPECT_EQ(two_json["strain_to"].get<double>(),
+              json::parse(all.analysis_json())["strain_to"].get<double>());
+    sampled.set_max_frames(201);
+    EXPECT_EQ(server().studies()->QueryFrame(call_context().get(), sampled, &two).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);
+    sampled.set_max_frames(0);
+    sampled.set_class_width(0.001);
+    EXPECT_EQ(server().studies()->QueryFrame(call_context().get(), sampled, &two).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);
   }
 
   // The service's numbers are those of the same study run without it: the runs are
