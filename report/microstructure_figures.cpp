@@ -49,15 +49,24 @@ struct Field {
   MeanStd RunMicro::*value;
 };
 
-Figure against_span(const std::string& id, const std::string& title, const std::string& y_label,
-                    const BySpan& runs, const std::vector<Field>& fields, bool axial,
-                    double centre) {
+// A figure of points: its names and axes.
+Figure xy_figure(const std::string& id, const std::string& title, const std::string& x_label,
+                 const std::string& y_label, const std::string& x_column = "size_span",
+                 const std::string& series_column = "quantity") {
   Figure fig;
   fig.id = id;
   fig.title = title;
-  fig.x_label = "size span S";
+  fig.x_label = x_label;
   fig.y_label = y_label;
-  fig.series_column = "quantity";
+  fig.x_column = x_column;
+  fig.series_column = series_column;
+  return fig;
+}
+
+Figure against_span(const std::string& id, const std::string& title, const std::string& y_label,
+                    const BySpan& runs, const std::vector<Field>& fields, bool axial,
+                    double centre) {
+  Figure fig = xy_figure(id, title, "size span S", y_label);
   for (std::size_t k = 0; k < fields.size(); ++k) {
     fig.series.push_back({fields[k].label, fields[k].key});
     for (const auto& [s, list] : runs) {
@@ -75,13 +84,8 @@ Figure against_span(const std::string& id, const std::string& title, const std::
 // Per shape class against lambda, one series per S. `field` picks the class's value.
 Figure by_class(const std::string& id, const std::string& title, const std::string& y_label,
                 const BySpan& runs, MeanStd ClassSteady::*field) {
-  Figure fig;
-  fig.id = id;
-  fig.title = title;
-  fig.x_label = "elongation lambda (centre of the class)";
-  fig.y_label = y_label;
-  fig.x_column = "lambda";
-  fig.series_column = "size_span";
+  Figure fig = xy_figure(id, title, "elongation lambda (centre of the class)", y_label, "lambda",
+                         "size_span");
   int series = 0;
   for (const auto& [s, list] : runs) {
     fig.series.push_back({span_label(s), fixed_text(s, 2)});
@@ -457,12 +461,9 @@ std::vector<Figure> microstructure_figures(const std::vector<RunMicro>& runs) {
   // Fig. 18: q/p and its two predictions.
   section = "The strength from the microstructure";
   {
-    Figure fig;
-    fig.id = "q_over_p_predictions";
-    fig.title = "q/p measured and predicted from the anisotropies (paper Fig. 18)";
-    fig.x_label = "size span S";
-    fig.y_label = "q/p";
-    fig.series_column = "quantity";
+    Figure fig = xy_figure("q_over_p_predictions",
+                           "q/p measured and predicted from the anisotropies (paper Fig. 18)",
+                           "size span S", "q/p");
     const std::vector<Field> fields = {
         {"measured", "measured", &RunMicro::q_over_p},
         {"sum (a_B + a_fn + a_ft + a_l) / 2", "sum", &RunMicro::q_over_p_sum},
@@ -494,12 +495,10 @@ std::vector<Figure> microstructure_figures(const std::vector<RunMicro>& runs) {
   for (int c = 0; c < 2; ++c) {
     if (by_case[c].empty()) continue;
     const std::string n = case_name(c);
-    Figure fig;
-    fig.id = "class_strength_" + n;
-    fig.title = "Part of q/p carried by each shape class, q_i / p, case " + n + " (paper Fig. 19)";
-    fig.x_label = "size span S";
-    fig.y_label = "q_i / p";
-    fig.series_column = "lambda_class";
+    Figure fig = xy_figure(
+        "class_strength_" + n,
+        "Part of q/p carried by each shape class, q_i / p, case " + n + " (paper Fig. 19)",
+        "size span S", "q_i / p", "size_span", "lambda_class");
     std::map<long, int> series_of;
     std::map<std::pair<int, double>, std::vector<MeanStd>> groups;
     for (const auto& [s, list] : by_case[c])
@@ -523,11 +522,9 @@ std::vector<Figure> microstructure_figures(const std::vector<RunMicro>& runs) {
   // The elongated grains' orientation, in [-90, 90) degrees from the horizontal.
   section = "The orientation of the elongated grains";
   {
-    Figure fig;
-    fig.id = "orientation";
-    fig.title = "Mean orientation of the elongated grains against S";
-    fig.x_label = "size span S";
-    fig.y_label = "orientation (degrees from the horizontal)";
+    Figure fig =
+        xy_figure("orientation", "Mean orientation of the elongated grains against S",
+                  "size span S", "orientation (degrees from the horizontal)", "size_span", "case");
     fig.series = {{"case A", "A"}, {"case B", "B"}};
     for (int c = 0; c < 2; ++c)
       for (const auto& [s, list] : by_case[c]) {
@@ -551,13 +548,10 @@ std::vector<Figure> microstructure_figures(const std::vector<RunMicro>& runs) {
   for (int c = 0; c < 2; ++c) {
     if (by_case[c].empty()) continue;
     const std::string n = case_name(c);
-    Figure fig;
-    fig.id = "orientation_strain_" + n;
-    fig.title = "Mean orientation of the elongated grains against the shear strain, case " + n;
-    fig.x_label = "shear strain";
-    fig.y_label = "orientation (degrees from the horizontal)";
-    fig.x_column = "strain";
-    fig.series_column = "size_span";
+    Figure fig = xy_figure(
+        "orientation_strain_" + n,
+        "Mean orientation of the elongated grains against the shear strain, case " + n,
+        "shear strain", "orientation (degrees from the horizontal)", "strain", "size_span");
     int k = 0;
     for (const auto& [s, list] : by_case[c]) {
       fig.series.push_back({span_label(s), fixed_text(s, 2)});

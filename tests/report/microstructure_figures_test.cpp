@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "report/trend_check.hpp"
+#include "tests/support/report_figures.hpp"
 
 namespace granular::report {
 namespace {
@@ -86,18 +87,6 @@ std::vector<RunMicro> campaign(const Shape& shape, int seeds, double window_std 
       for (int seed = 1; seed <= seeds; ++seed)
         runs.push_back(micro(c, i / 10.0, seed, shape, window_std));
   return runs;
-}
-
-const Figure& figure(const std::vector<Figure>& figures, const std::string& id) {
-  for (const Figure& f : figures)
-    if (f.id == id) return f;
-  throw std::runtime_error("no figure " + id);
-}
-
-const TrendCheck& trend(const Figure& f, const std::string& start) {
-  for (const TrendCheck& t : f.trends)
-    if (t.claim.rfind(start, 0) == 0) return t;
-  throw std::runtime_error("no trend starting \"" + start + "\" in " + f.id);
 }
 
 std::vector<std::vector<std::string>> csv_rows(const std::string& csv) {

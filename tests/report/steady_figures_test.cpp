@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "report/html_report.hpp"
+#include "tests/support/report_figures.hpp"
 
 namespace granular::report {
 namespace {
@@ -41,18 +42,6 @@ std::vector<RunSteady> campaign(F&& qp, int seeds, double window_std = 0.004) {
         runs.push_back(r);
       }
   return runs;
-}
-
-const Figure& figure(const std::vector<Figure>& figures, const std::string& id) {
-  for (const Figure& f : figures)
-    if (f.id == id) return f;
-  throw std::runtime_error("no figure " + id);
-}
-
-const TrendCheck& trend(const Figure& f, const std::string& start) {
-  for (const TrendCheck& t : f.trends)
-    if (t.claim.rfind(start, 0) == 0) return t;
-  throw std::runtime_error("no trend starting " + start + " in " + f.id);
 }
 
 // The XML elements of an SVG document with this class attribute.
