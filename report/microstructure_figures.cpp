@@ -558,8 +558,10 @@ std::vector<Figure> microstructure_figures(const std::vector<RunMicro>& runs) {
       std::map<long, std::pair<double, std::vector<MeanStd>>> at;
       for (const RunMicro* r : list)
         for (const RunMicro::OrientationAt& o : r->orientation_history) {
-          auto& slot = at[std::lround(o.strain * 1e4)];
-          slot.first = o.strain;
+          // Frames of one strain in every seed (checkpoints) differ by a few steps: 0.01 apart.
+          const long key = std::lround(o.strain * 100.0);
+          auto& slot = at[key];
+          slot.first = static_cast<double>(key) / 100.0;
           slot.second.push_back({o.angle * kDegree, 0.0});
         }
       for (const auto& [key, entry] : at)

@@ -76,7 +76,9 @@ RunMicro micro(int c, double s, int seed, const Shape& shape, double window_std 
     p->theta = 2.3;
   }
   for (int f = 0; f <= 10; ++f)
-    r.orientation_history.push_back({0.1 * f, (shape.orientation_deg - 20.0 + 2.0 * f) * kRad});
+    // Each seed's frame a few steps off the strain of another's, as checkpoints fall.
+    r.orientation_history.push_back(
+        {0.1 * f + 1e-5 * (seed - 1), (shape.orientation_deg - 20.0 + 2.0 * f) * kRad});
   return r;
 }
 
@@ -200,6 +202,11 @@ TEST(MicrostructureFigures, SeveralSeedsAverageAndDirectionsAverageAsAxes) {
     EXPECT_NEAR(p.error, 2.0 * 0.0005, 1e-12);  // offsets 0 and 0.001
   }
   EXPECT_NE(z.error_kind.find("standard error"), std::string::npos);
+  // The seeds' frames at one strain make one point.
+  const Figure& o = figure(figures, "orientation_strain_A");
+  EXPECT_EQ(o.points.size(), 110u);
+  for (const FigurePoint& p : o.points)
+    EXPECT_EQ(p.runs, 2) << p.x;
 }
 
 TEST(MicrostructureFigures, VerdictsFollowTheData) {
