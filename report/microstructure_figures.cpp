@@ -227,7 +227,7 @@ Figure polar(const std::string& id, const std::string& title, const BySpan& runs
     ps.sine_form = sine_form;
     ps.values.assign(bins, 0.0);
     std::vector<int> filled(bins, 0);
-    double c = 0.0, sn = 0.0;
+    std::vector<MeanStd> thetas;  // degrees, for the axial mean
     for (const RunMicro* r : list) {
       const PolarSteady& p = r->*field;
       if (p.values.size() != bins)
@@ -242,15 +242,14 @@ Figure polar(const std::string& id, const std::string& title, const BySpan& runs
         }
       ps.mean += p.mean / n;
       ps.a += p.a / n;
-      c += std::cos(2.0 * p.theta);
-      sn += std::sin(2.0 * p.theta);
+      thetas.push_back({p.theta * kDegree, 0.0});
     }
     // A bin without branches has no mean force or length (NaN): the mean of the runs that
     // have some, or 0 (drawn at the pole) when none has.
     for (std::size_t k = 0; k < bins; ++k)
       ps.values[k] = filled[k] > 0 ? ps.values[k] / filled[k] : 0.0;
-    ps.theta = 0.5 * std::atan2(sn, c);
-    if (ps.theta < 0.0) ps.theta += std::numbers::pi;
+    // The fits' directions averaged as axes, in [0, 180) degrees.
+    ps.theta = make_axial_point(0, s, thetas, 90.0).mean / kDegree;
     for (std::size_t k = 0; k < bins; ++k)
       fig.csv += fixed_text(s, 2) + "," + std::to_string(k) + "," +
                  exact_text((double(k) + 0.5) * 180.0 / double(bins)) + "," +

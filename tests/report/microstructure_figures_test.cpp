@@ -177,8 +177,10 @@ TEST(MicrostructureFigures, EveryFigureOfBothCasesWithOnePointPerPlace) {
   const auto polar_rows = csv_rows(polar.csv);
   ASSERT_EQ(polar_rows.size(), 1u + 4u * 12u);
   std::set<std::string> spans;
-  for (std::size_t i = 1; i < polar_rows.size(); ++i)
+  for (std::size_t i = 1; i < polar_rows.size(); ++i) {
     spans.insert(polar_rows[i][0]);
+    EXPECT_NEAR(std::stod(polar_rows[i][6]), 2.3 / kRad, 1e-9);  // the fits' direction, degrees
+  }
   EXPECT_EQ(spans, (std::set<std::string>{"0.00", "0.30", "0.60", "0.90"}));
 }
 
