@@ -7,6 +7,7 @@ add_library(granular_client_lib STATIC
   output_file.cpp
   report_analysis.cpp
   report_command.cpp
+  report_scaling.cpp
   result_commands.cpp
   rpc_error.cpp
   safe_output.cpp

@@ -9,6 +9,7 @@
 #include "client/table.hpp"
 #include "study/sha256.hpp"
 #include "study/study_json.hpp"
+#include "study/study_runs.hpp"
 
 namespace granular::client {
 
@@ -36,7 +37,8 @@ int submit_campaign(Connection& connection, const CampaignArgs& args, std::ostre
                     std::ostream&) {
   std::vector<v1::Study> studies;
   try {
-    studies = paper_campaign(args.options);
+    studies = args.preset == CampaignPreset::Scaling ? scaling_campaign(args.options)
+                                                     : paper_campaign(args.options);
   } catch (const std::invalid_argument& e) {
     throw ClientError(kExitBadRequest, e.what());
   }
@@ -46,7 +48,7 @@ int submit_campaign(Connection& connection, const CampaignArgs& args, std::ostre
   int created = 0;
   for (const v1::Study& study : studies) {
     const std::string text = study_to_json(study);
-    const int runs = study.size_spans_size() * study.seeds_size();
+    const int runs = static_cast<int>(study_run_count(study));
     if (args.dry_run) {
       if (args.json)
         answer.push_back(json::parse(text));
@@ -94,33 +96,43 @@ void register_campaign_command(CLI::App& app, Commands& commands) {
   CLI::App* campaign =
       app.add_subcommand("campaign", "Submit a preset campaign of studies (docs/campaign.md)");
   campaign->require_subcommand(1);
-  auto args = std::make_shared<CampaignArgs>();
-  CLI::App* paper = campaign->add_subcommand(
-      "paper",
+  const auto add = [&](CampaignPreset preset, const char* name, const char* help) {
+    auto args = std::make_shared<CampaignArgs>();
+    args->preset = preset;
+    CLI::App* sub = campaign->add_subcommand(name, help);
+    sub->add_option_function<std::string>(
+           "--scale",
+           [args](const std::string& text) {
+             try {
+               args->options.scale = parse_campaign_scale(text);
+             } catch (const std::invalid_argument& e) {
+               throw CLI::ValidationError("--scale", e.what());
+             }
+           },
+           "reduced (I 1e-2, 100 % strain, the fewest grains each S allows, at least 300) or "
+           "full (10 000 grains, I 1e-3, 400 %); default reduced")
+        ->check(CLI::IsMember({"reduced", "full"}));
+    sub->add_option("--seeds", args->options.seeds, "Seeds 1..N of every S (default 1)")
+        ->check(CLI::Range(1, 1000));
+    if (preset == CampaignPreset::Scaling)
+      sub->add_option("--cut", args->options.cut,
+                      "The largest size the scaled samples keep, as the prototype's normalised "
+                      "size u in (0.5, 1) (default 0.75)");
+    sub->add_flag("--dry-run", args->dry_run, "Print the studies (with --json: their files)");
+    sub->add_flag("--json", args->json, "Print the answer as JSON");
+    commands.push_back({sub,
+                        [args](Connection& c, std::ostream& out, std::ostream& err) {
+                          return submit_campaign(c, *args, out, err);
+                        },
+                        [args] { return args->dry_run; }});
+  };
+  add(CampaignPreset::Paper, "paper",
       "The paper's campaign: cases A and B, S 0 to 0.9, lambda 1 to 5 (one study per case and "
       "grain count); a second call creates nothing new");
-  paper
-      ->add_option_function<std::string>(
-          "--scale",
-          [args](const std::string& text) {
-            try {
-              args->options.scale = parse_campaign_scale(text);
-            } catch (const std::invalid_argument& e) {
-              throw CLI::ValidationError("--scale", e.what());
-            }
-          },
-          "reduced (I 1e-2, 100 % strain, the fewest grains each S allows, at least 300) or "
-          "full (10 000 grains, I 1e-3, 400 %); default reduced")
-      ->check(CLI::IsMember({"reduced", "full"}));
-  paper->add_option("--seeds", args->options.seeds, "Seeds 1..N of every S (default 1)")
-      ->check(CLI::Range(1, 1000));
-  paper->add_flag("--dry-run", args->dry_run, "Print the studies (with --json: their files)");
-  paper->add_flag("--json", args->json, "Print the answer as JSON");
-  commands.push_back({paper,
-                      [args](Connection& c, std::ostream& out, std::ostream& err) {
-                        return submit_campaign(c, *args, out, err);
-                      },
-                      [args] { return args->dry_run; }});
+  add(CampaignPreset::Scaling, "scaling",
+      "The scaling-method study: per case, prototypes at S 0.6 (reduced; full: 0.3, 0.6, 0.9) "
+      "and their scalped, replaced and parallel-graded samples; a second call creates nothing "
+      "new");
 }
 
 }  // namespace granular::client

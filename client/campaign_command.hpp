@@ -1,6 +1,7 @@
-// `granular campaign paper`: the paper's campaign (study/paper_campaign.hpp) submitted as
-// studies, each with a request id derived from its own text, so that a second call creates
-// nothing new and prints the same study ids (docs/client.md).
+// `granular campaign paper` and `granular campaign scaling`: the paper's campaign and its
+// scaling-method study (study/paper_campaign.hpp) submitted as studies, each with a request id
+// derived from its own text, so that a second call creates nothing new and prints the same study
+// ids (docs/client.md).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -13,7 +14,10 @@
 
 namespace granular::client {
 
+enum class CampaignPreset : unsigned char { Paper, Scaling };
+
 struct CampaignArgs {
+  CampaignPreset preset = CampaignPreset::Paper;
   CampaignOptions options;
   bool dry_run = false;  // print the studies, submit nothing
   bool json = false;

@@ -14,11 +14,13 @@
 
 #include "client/output_file.hpp"
 #include "client/report_analysis.hpp"
+#include "client/report_scaling.hpp"
 #include "client/result_commands.hpp"
 #include "client/rpc_error.hpp"
 #include "client/table.hpp"
 #include "report/html_report.hpp"
 #include "report/microstructure_figures.hpp"
+#include "report/scaling_figures.hpp"
 #include "report/steady_figures.hpp"
 
 namespace granular::client {
@@ -50,7 +52,10 @@ std::string settings_line(const v1::StudyRecord& record) {
          fixed(s.inertial_number(), 4) + ", shear to " + fixed(s.target_strain(), 2) + ", dt " +
          fixed(s.solver().time_step(), 4) + ", tolerance " + fixed(s.solver().tolerance(), 7) +
          ", solver " + s.solver().method() + ", " + std::to_string(s.seeds_size()) +
-         (s.seeds_size() == 1 ? " seed" : " seeds");
+         (s.seeds_size() == 1 ? " seed" : " seeds") +
+         (s.has_scaling() ? ", scaled samples cut at u = " + fixed(s.scaling().cut(), 3) +
+                                " (the prototype's grains: the count above)"
+                          : std::string());
 }
 
 // The pictures of samples (as the paper's Figs. 7 and 11): per case, the first seed's last frame at
@@ -102,6 +107,7 @@ std::vector<report::Figure> sample_pictures(Connection& connection,
 int write_report(Connection& connection, const ReportArgs& args, std::ostream& out,
                  std::ostream& err) {
   std::vector<report::RunSteady> runs;
+  std::vector<report::ScaledPair> scaled;  // from scaling studies
   report::ReportContext context;
   context.title = args.title;
   context.generated = now_text();
@@ -116,6 +122,19 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
     const v1::StudyRecord record = fetch_study(connection, id);
     const v1::GetResultsResponse results = fetch_results(connection, id);
     const v1::Study& study = record.study();
+    if (study.has_scaling()) {
+      // A scaling study: its runs are compared with their prototypes, not drawn against S.
+      ScalingRuns scaling = scaling_runs(connection, record, results, args.steady_only);
+      context.studies.push_back(id + " \"" + study.name() +
+                                "\" (scaling methods): " + std::to_string(scaling.pairs.size()) +
+                                " scaled runs beside their prototypes, " +
+                                std::to_string(scaling.unpaired) + " without a result");
+      context.settings.push_back(settings_line(record));
+      pending += results.pending_size();
+      for (report::ScaledPair& p : scaling.pairs)
+        scaled.push_back(std::move(p));
+      continue;
+    }
     if (study.case_() != v1::Study::A && study.case_() != v1::Study::B)
       throw ClientError(kExitBadRequest, "study " + id + " is of case " + case_name(study.case_()) +
                                              ": the report compares cases A and B");
@@ -155,10 +174,12 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
                          : " runs have no result (queued, running, failed or cancelled) and are")
         << " left out of the report\n";
 
+  if (runs.empty() && scaled.empty())
+    throw ClientError(kExitBadRequest, "the studies have no run with a result to report");
   std::vector<report::Figure> figures;
   try {
-    figures = report::steady_figures(runs);
-    if (!args.steady_only) {
+    if (!runs.empty()) figures = report::steady_figures(runs);
+    if (!runs.empty() && !args.steady_only) {
       // Each run's window analysed by the server; a run named by two studies once.
       std::vector<report::RunMicro> micro;
       std::set<std::string> fetched;
@@ -173,6 +194,9 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
       for (report::Figure& f : sample_pictures(connection, runs))
         figures.push_back(std::move(f));
     }
+    if (!scaled.empty())
+      for (report::Figure& f : report::scaling_figures(scaled))
+        figures.push_back(std::move(f));
   } catch (const std::invalid_argument& e) {
     throw ClientError(kExitBadRequest, e.what());
   }
@@ -182,8 +206,10 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
   if (ec) throw ClientError(kExitFailure, "cannot create " + dir.string() + ": " + ec.message());
   std::size_t files = 0;
   for (const report::Figure& f : figures) {
-    write_output_file(dir / (f.id + ".svg"), f.svg);
-    ++files;
+    if (!f.svg.empty()) {
+      write_output_file(dir / (f.id + ".svg"), f.svg);
+      ++files;
+    }
     if (!f.csv.empty()) {
       write_output_file(dir / (f.id + ".csv"), f.csv);
       ++files;

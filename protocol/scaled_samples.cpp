@@ -30,6 +30,11 @@ std::string ScaledSample::label() const {
   return std::string(to_string(method)) + ", shapes " + to_string(shapes);
 }
 
+std::string ScaledSample::key() const {
+  if (method == ScalingMethod::Parallel) return "parallel";
+  return std::string(to_string(method)) + "-" + to_string(shapes);
+}
+
 namespace {
 
 [[noreturn]] void refuse(const std::string& field, const std::string& rule, double got) {

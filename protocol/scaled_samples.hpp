@@ -34,6 +34,10 @@
 
 namespace granular {
 
+// How many scaled samples a prototype has, and the cut a scaling study takes by default.
+inline constexpr int kScaledSamples = 5;
+inline constexpr double kDefaultScalingCut = 0.75;
+
 enum class ScalingMethod : unsigned char { Scalping, Replacement, Parallel };
 enum class ScaledShapes : unsigned char { Kept, Redrawn };
 
@@ -46,8 +50,10 @@ struct ScaledSample {
   ScaledShapes shapes = ScaledShapes::Kept;
   RunParams params;
   double size_factor = 1.0;  // f: its unit of length d_bar' in the prototype's unit
-  // "scalping, shapes kept", ...
+  // "scalping, shapes kept", ..., "parallel gradation"
   std::string label() const;
+  // "scalping-kept", ..., "parallel": the suffix of its run's name in a scaling study
+  std::string key() const;
 };
 
 // The five scaled samples of `prototype` at `cut`, in the order scalping (kept, redrawn),

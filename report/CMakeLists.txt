@@ -6,6 +6,7 @@ add_library(granular_report STATIC
   figure.cpp
   html_report.cpp
   microstructure_figures.cpp
+  scaling_figures.cpp
   steady_figures.cpp
   trend_check.cpp
 )

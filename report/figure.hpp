@@ -53,7 +53,10 @@ struct Figure {
   std::vector<FigurePoint> points;
   std::vector<XyReference> references;
   std::vector<TrendCheck> trends;
-  std::string svg;  // the picture
+  std::string svg;  // the picture; "" for a figure that is only a table
+  // A table the HTML shows under the picture (or alone): its header and rows of cells.
+  std::vector<std::string> table_header;
+  std::vector<std::vector<std::string>> table_rows;
   // The data as text: SERIES,X,runs,mean,error per point (draw_xy writes it). A figure drawn
   // otherwise (a polar plot, a picture of a sample) brings its own, or none ("").
   std::string csv;

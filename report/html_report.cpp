@@ -57,8 +57,25 @@ std::string report_html(const ReportContext& context, const std::vector<Figure>&
       section = f.section;
       h += "<h2>" + esc(section) + "</h2>\n";
     }
-    h += "<figure id=\"" + attr(f.id) + "\">\n" + inline_svg(f.svg) + "\n<figcaption>" +
-         esc(f.title) + ".";
+    h += "<figure id=\"" + attr(f.id) + "\">\n";
+    if (!f.svg.empty()) h += inline_svg(f.svg) + "\n";
+    if (!f.table_header.empty() || !f.table_rows.empty()) {
+      h += "<table class=\"data\">\n";
+      if (!f.table_header.empty()) {
+        h += "<tr>";
+        for (const std::string& c : f.table_header)
+          h += "<th>" + esc(c) + "</th>";
+        h += "</tr>\n";
+      }
+      for (const auto& row : f.table_rows) {
+        h += "<tr>";
+        for (const std::string& c : row)
+          h += "<td>" + esc(c) + "</td>";
+        h += "</tr>\n";
+      }
+      h += "</table>\n";
+    }
+    h += "<figcaption>" + esc(f.title) + ".";
     if (!f.error_kind.empty()) h += " " + esc(f.error_kind) + ".";
     if (!f.references.empty()) h += " Diamonds: the paper's stated values.";
     if (!f.csv.empty())

@@ -125,9 +125,9 @@ grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext* ctx,
       default:
         return invalid_argument("study", "a study (message or study_json) is required");
     }
-    std::vector<RunParams> runs;
+    std::vector<StudyRun> runs;
     try {
-      runs = expand_runs(study);
+      runs = expand_study(study);
     } catch (const StudyError& e) {
       return invalid_argument(e.field.empty() ? "study" : "study." + e.field, e.what());
     }
@@ -136,9 +136,9 @@ grpc::Status StudyServiceImpl::SubmitStudy(grpc::ServerContext* ctx,
     ns.name = study.name();
     ns.study_json = study_to_json(with_defaults(study));
     ns.max_attempts = limits_.max_attempts;
-    for (const RunParams& p : runs)
-      ns.runs.push_back(
-          {p.size_span, p.seed, run_name(p), canonical_run_hash(p), canonical_run_text(p)});
+    for (const StudyRun& r : runs)
+      ns.runs.push_back({r.params.size_span, r.params.seed, r.name, canonical_run_hash(r.params),
+                         canonical_run_text(r.params)});
     const db::SubmitOutcome out = store_.submit_study(ns, now_ms());
     *resp->mutable_study() = study_record(out.study_id);
     const double target = resp->study().study().target_strain();

@@ -6,6 +6,7 @@
 
 #include "protocol/run_params.hpp"
 #include "protocol/sample.hpp"
+#include "study/study_validation.hpp"
 
 namespace granular {
 
@@ -46,6 +47,13 @@ int particles_for(CampaignScale scale, ShapeCase shape_case, double size_span) {
 std::string span_text(double s) {
   char text[16];
   std::snprintf(text, sizeof text, "%.1f", s);
+  return text;
+}
+
+// The cut as a name shows it: "0.75".
+std::string cut_text(double cut) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", cut);
   return text;
 }
 
@@ -102,10 +110,14 @@ CampaignScale parse_campaign_scale(std::string_view text) {
                               "\")");
 }
 
-std::vector<v1::Study> paper_campaign(const CampaignOptions& options) {
+void check_seeds(const CampaignOptions& options) {
   if (options.seeds < 1 || options.seeds > 1000)
     throw std::invalid_argument("campaign seeds must be in [1, 1000] (got " +
                                 std::to_string(options.seeds) + ")");
+}
+
+std::vector<v1::Study> paper_campaign(const CampaignOptions& options) {
+  check_seeds(options);
   std::vector<v1::Study> studies;
   for (const ShapeCase shape_case : {ShapeCase::A, ShapeCase::B}) {
     // Consecutive spans that need the same count share a study.
@@ -122,6 +134,34 @@ std::vector<v1::Study> paper_campaign(const CampaignOptions& options) {
       particles = n;
     }
     studies.push_back(make_study(options.scale, shape_case, spans, particles, options.seeds));
+  }
+  return studies;
+}
+
+std::vector<v1::Study> scaling_campaign(const CampaignOptions& options) {
+  check_seeds(options);
+  std::vector<double> spans;
+  if (options.scale == CampaignScale::Full)
+    spans.assign(std::begin(kFullScalingSpans), std::end(kFullScalingSpans));
+  else
+    spans.push_back(kReducedScalingSpan);
+  std::vector<v1::Study> studies;
+  for (const ShapeCase shape_case : {ShapeCase::A, ShapeCase::B}) {
+    int particles = 0;
+    for (const double s : spans)
+      particles = std::max(particles, particles_for(options.scale, shape_case, s));
+    v1::Study study = make_study(options.scale, shape_case, spans, particles, options.seeds);
+    study.set_name("scaling " + study.name().substr(std::string("paper ").size()) + ", cut " +
+                   cut_text(options.cut));
+    study.set_description(
+        study.description() +
+        " A scaling-method study: beside each run, its samples scalped, truncated with "
+        "replacement (each with the shapes kept or redrawn) and in parallel gradation, cut at "
+        "u = " +
+        cut_text(options.cut) + ".");
+    study.mutable_scaling()->set_cut(options.cut);
+    validate_study(study);
+    studies.push_back(std::move(study));
   }
   return studies;
 }

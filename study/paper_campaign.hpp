@@ -15,6 +15,12 @@
 // A study holds one particle count for all of its spans, so a scale gives one study per case
 // and per count, in order of case then S. Case B at S = 0 is case A's run (study_runs.hpp),
 // so the service computes it once for both.
+//
+// The scaling-method study of the same samples (docs/campaign.md, "Scaling methods"): per case
+// one scaling study (Study.scaling) whose prototypes are the campaign's runs at the spans
+// kFullScalingSpans (full) or kReducedScalingSpan (reduced, S = 0.6: the widest span whose
+// case-A prototype and scaled samples stay near 300 to 500 grains), with their five scaled
+// samples each.
 #pragma once
 
 #include <string>
@@ -34,9 +40,13 @@ CampaignScale parse_campaign_scale(std::string_view text);
 inline constexpr int kReducedMinParticles = 300;
 inline constexpr int kFullParticles = 10000;
 
+inline constexpr double kReducedScalingSpan = 0.6;
+inline constexpr double kFullScalingSpans[] = {0.3, 0.6, 0.9};
+
 struct CampaignOptions {
   CampaignScale scale = CampaignScale::Reduced;
-  int seeds = 1;  // seeds 1..seeds of every S; in [1, 1000]
+  int seeds = 1;      // seeds 1..seeds of every S; in [1, 1000]
+  double cut = 0.75;  // scaling study only: ScalingSettings.cut, in (0.5, 1)
 };
 
 // The studies of the paper's campaign, every field set from this file's constants (nothing is
@@ -44,5 +54,11 @@ struct CampaignOptions {
 // campaign's texts). Each one passes validate_study.
 // Throws std::invalid_argument for seeds out of range.
 std::vector<granular::v1::Study> paper_campaign(const CampaignOptions& options);
+
+// The scaling-method studies: case A, then case B, each a scaling study of the spans above
+// with the campaign's grains for the widest of them, seeds 1..seeds and options.cut. Throws
+// std::invalid_argument for seeds out of range, and validation's StudyError for a cut out of
+// range (naming scaling.cut).
+std::vector<granular::v1::Study> scaling_campaign(const CampaignOptions& options);
 
 }  // namespace granular

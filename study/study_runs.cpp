@@ -1,5 +1,6 @@
 #include "study/study_runs.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cstdint>
@@ -12,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "protocol/scaled_samples.hpp"
 #include "study/sha256.hpp"
 #include "study/study_validation.hpp"
 
@@ -87,6 +89,7 @@ Study with_defaults(const Study& study) {
   if (!solver->has_max_iterations()) solver->set_max_iterations(d.max_iterations);
   if (!solver->has_theta()) solver->set_theta(d.theta);
   if (!solver->has_method()) solver->set_method(to_string(d.solver_method));
+  if (s.has_scaling() && !s.scaling().has_cut()) s.mutable_scaling()->set_cut(kDefaultScalingCut);
   auto* output = s.mutable_output();
   if (!output->has_output_every_strain()) output->set_output_every_strain(d.output_every_strain);
   if (!output->has_checkpoint_every_strain()) {
@@ -95,7 +98,7 @@ Study with_defaults(const Study& study) {
   return s;
 }
 
-std::vector<RunParams> expand_runs(const Study& study) {
+std::vector<StudyRun> expand_study(const Study& study) {
   validate_study(study);
   const Study s = with_defaults(study);
 
@@ -124,10 +127,16 @@ std::vector<RunParams> expand_runs(const Study& study) {
   base.output_every_strain = s.output().output_every_strain();
   base.checkpoint_every_strain = s.output().checkpoint_every_strain();
 
-  std::vector<RunParams> runs;
+  const bool scaling = s.has_scaling();
+  const double cut = s.scaling().has_cut() ? s.scaling().cut() : kDefaultScalingCut;
+  std::vector<StudyRun> runs;
   runs.reserve(static_cast<std::size_t>(s.size_spans_size()) *
-               static_cast<std::size_t>(s.seeds_size()));
+               static_cast<std::size_t>(s.seeds_size()) * (scaling ? 1 + kScaledSamples : 1));
   for (const double span : s.size_spans()) {
+    // The scaled samples of the span's prototypes differ in their seed only: made once per span
+    // (each takes some hundred microseconds of the grading's tables; a study may have 16 000
+    // seeds).
+    std::vector<ScaledSample> scaled_of_span;
     for (const std::uint64_t seed : s.seeds()) {
       RunParams run = base;
       // -0 is the size span 0 (the canonical text writes both as 0; so do the run names).
@@ -143,9 +152,34 @@ std::vector<RunParams> expand_runs(const Study& study) {
       // same run (one hash, computed once).
       if (run.psd == std::vector<std::pair<double, double>>{{0.0, 0.0}, {1.0, 1.0}})
         run.psd.clear();
-      runs.push_back(std::move(run));
+      const std::size_t prototype = runs.size();
+      runs.push_back({run, run_name(run), "", prototype});
+      if (!scaling) continue;
+      // validate_study checked that scaled_samples takes every prototype of the study.
+      if (scaled_of_span.empty()) scaled_of_span = scaled_samples(run, cut);
+      for (const ScaledSample& scaled : scaled_of_span) {
+        RunParams params = scaled.params;
+        params.seed = seed;
+        runs.push_back({std::move(params), runs[prototype].name + "-" + scaled.key(), scaled.key(),
+                        prototype});
+      }
     }
   }
+  return runs;
+}
+
+std::size_t study_run_count(const Study& study) {
+  return static_cast<std::size_t>(study.size_spans_size()) *
+         static_cast<std::size_t>(std::max(study.seeds_size(), 1)) *
+         (study.has_scaling() ? 1 + kScaledSamples : 1);
+}
+
+std::vector<RunParams> expand_runs(const Study& study) {
+  std::vector<StudyRun> named = expand_study(study);
+  std::vector<RunParams> runs;
+  runs.reserve(named.size());
+  for (StudyRun& r : named)
+    runs.push_back(std::move(r.params));
   return runs;
 }
 

@@ -20,9 +20,30 @@ granular::v1::Study with_defaults(const granular::v1::Study& study);
 
 // Validates the study (validate_study, throws StudyError), then returns its runs in this
 // order: size_spans outer, seeds inner (S0 seed0, S0 seed1, ..., S1 seed0, ...), defaults
-// applied, seeds [1] when none are given. name and description are not part of a run. At
+// applied, seeds [1] when none are given; in a scaling study each followed by its scaled
+// samples (expand_study). name and description are not part of a run. At
 // S = 0 a case-B run is case A's (the same sample: protocol/sample.hpp), so it shares its hash.
 std::vector<RunParams> expand_runs(const granular::v1::Study& study);
+
+// A run of a study with its name and, in a scaling study, its place beside its prototype.
+struct StudyRun {
+  RunParams params;
+  std::string name;  // run_name(params); a scaled sample's: its prototype's + "-" + method
+  std::string
+      method;  // "" for a run the study names; else ScaledSample::key(), "scalping-kept" ...
+  std::size_t prototype = 0;  // the index of its prototype in the expansion (its own for one)
+};
+
+// expand_runs with names. A scaling study (Study.scaling) has after each (S, seed) run, the
+// prototype, its five scaled samples (protocol/scaled_samples.hpp) in scaled_samples' order,
+// named by the prototype's name and their method: "A-S0.500-seed1-scalping-kept", ...,
+// "A-S0.500-seed1-parallel". Names are unique where the study's size spans differ in their
+// third decimal. expand_runs(s)[i] == expand_study(s)[i].params.
+std::vector<StudyRun> expand_study(const granular::v1::Study& study);
+
+// How many runs a valid study expands into, without expanding it: size_spans x seeds (seeds
+// [1] when none), times 6 in a scaling study.
+std::size_t study_run_count(const granular::v1::Study& study);
 
 // The canonical text of a run, the input of canonical_run_hash. ASCII, one "key=value\n" line
 // per RunParams field, in declaration order, after a format line:

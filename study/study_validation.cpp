@@ -12,6 +12,7 @@
 
 #include "protocol/run_params.hpp"
 #include "protocol/sample.hpp"
+#include "protocol/scaled_samples.hpp"
 
 namespace granular {
 namespace {
@@ -116,6 +117,54 @@ void require_representative(const granular::v1::Study& study, double lambda_min,
              " longest grains wide and high, where " + brief(kMinCellInLongestGrains) +
              " are needed to represent the size span",
          std::to_string(particles));
+}
+
+// A scaling study (ScalingSettings in the .proto): its prototypes of case A or B with the
+// uniform grading, every S above 0, a cut in (0.5, 1), and scaled samples that fit
+// kMaxParticles (scaled_samples refuses them otherwise; its message names the count). Called
+// once every other field has been validated.
+void require_scalable(const granular::v1::Study& study, double lambda_min, double lambda_max,
+                      int particles) {
+  using granular::v1::Study;
+  if (!study.has_scaling()) return;
+  const double cut = study.scaling().has_cut() ? study.scaling().cut() : kDefaultScalingCut;
+  require_finite("scaling.cut", cut);
+  if (!(cut > 0.5 && cut < 1.0)) refuse("scaling.cut", "must be in (0.5, 1)", show(cut));
+  if (study.case_() != Study::A && study.case_() != Study::B)
+    refuse("case", "must be A or B in a scaling study (the prototype's correlation)",
+           Study::ShapeCase_Name(study.case_()));
+  if (!study.psd().empty())
+    refuse("psd", "must be empty in a scaling study (the prototype has the uniform grading)",
+           std::to_string(study.psd_size()) + " points");
+  for (int i = 0; i < study.size_spans_size(); ++i)
+    if (!(study.size_spans(i) > 0.0))
+      refuse(indexed("size_spans", i),
+             "must be above 0 in a scaling study (one size has nothing to cut)",
+             show(study.size_spans(i)));
+  const std::size_t runs = static_cast<std::size_t>(study.size_spans_size()) *
+                           static_cast<std::size_t>(std::max(study.seeds_size(), 1)) *
+                           (1 + kScaledSamples);  // study_run_count (study_runs.hpp)
+  if (runs > kMaxRunsPerStudy)
+    refuse("seeds",
+           "make too many runs: size_spans x seeds x " + std::to_string(1 + kScaledSamples) +
+               " must be at most " + std::to_string(kMaxRunsPerStudy) + " in a scaling study",
+           std::to_string(runs) + " runs");
+  RunParams p;
+  p.shape_case = study.case_() == Study::A ? ShapeCase::A : ShapeCase::B;
+  p.lambda_min = lambda_min;
+  p.lambda_max = lambda_max;
+  p.particles = particles;
+  for (int i = 0; i < study.size_spans_size(); ++i) {
+    p.size_span = study.size_spans(i);
+    try {
+      (void)scaled_samples(p, cut);
+    } catch (const std::invalid_argument& e) {
+      refuse("particles",
+             "must leave every scaled sample of size_spans[" + std::to_string(i) +
+                 "] = " + show(p.size_span) + " within the limits: " + e.what(),
+             std::to_string(particles));
+    }
+  }
 }
 
 }  // namespace
@@ -294,6 +343,7 @@ void validate_study(const granular::v1::Study& study) {
                                                          : d.checkpoint_every_strain);
 
   require_representative(study, lambda_min, lambda_max, particles);
+  require_scalable(study, lambda_min, lambda_max, particles);
 }
 
 }  // namespace granular

@@ -49,6 +49,10 @@ inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 //   solver.method      "nlgs" or "anderson"
 //   output.output_every_strain      in (0, target_strain]
 //   output.checkpoint_every_strain  > 0
+//   scaling            (a scaling study, checked last) scaling.cut in (0.5, 1), default
+//                      kDefaultScalingCut; case A or B; psd empty; every S above 0;
+//                      size_spans x seeds x (1 + kScaledSamples) at most kMaxRunsPerStudy;
+//                      every scaled sample within kMaxParticles (refused on particles)
 void validate_study(const granular::v1::Study& study);
 
 }  // namespace granular

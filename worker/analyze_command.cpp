@@ -65,13 +65,13 @@ fs::path state_file(const std::string& run) {
                            ".checkpoint)");
 }
 
-std::vector<RunParams> study_runs(const std::string& path) {
+std::vector<StudyRun> study_runs(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read study file " + path);
   std::stringstream text;
   text << in.rdbuf();
   try {
-    return expand_runs(parse_study_json(text.str()));
+    return expand_study(parse_study_json(text.str()));
   } catch (const StudyError& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
@@ -111,15 +111,15 @@ std::vector<Input> load_archive(const std::string& path, const AnalyzeArgs& a) {
 }
 
 // The frame of a stored run state, the run's parameters found in the study by its name.
-Input load(const std::string& run, const std::vector<RunParams>& runs) {
+Input load(const std::string& run, const std::vector<StudyRun>& runs) {
   Input in;
   in.file = state_file(run);
   in.name = in.file.stem().string();  // <name>.final or <name>.checkpoint
   const RunParams* params = nullptr;
   std::string names;
-  for (const RunParams& p : runs) {
-    names += (names.empty() ? "" : ", ") + run_name(p);
-    if (run_name(p) == in.name) params = &p;
+  for (const StudyRun& r : runs) {
+    names += (names.empty() ? "" : ", ") + r.name;
+    if (r.name == in.name) params = &r.params;
   }
   if (!params)
     throw std::runtime_error("the study has no run named " + in.name + " (it has " + names + ")");
@@ -275,7 +275,7 @@ int analyze(const AnalyzeArgs& a) {
   options.validate();
   const AnalysisSection sections = analysis_section_from_string(a.what);
 
-  std::vector<RunParams> runs;
+  std::vector<StudyRun> runs;
   for (const std::string& run : a.runs)
     if (!is_archive(run) && a.study.empty())
       throw std::runtime_error("--study is needed for the run state " + run +

@@ -214,7 +214,7 @@ archive::ArchiveHeader header_of(const v1::RunAssignment& a, const RunParams& p)
   google::protobuf::util::JsonPrintOptions json;
   json.preserve_proto_field_names = true;
   (void)google::protobuf::util::MessageToJsonString(a.study(), &h.study_json, json);
-  h.run_name = run_name(p);
+  h.run_name = a.name().empty() ? run_name(p) : a.name();  // a scaled sample's is its own
   h.params_hash = a.params_hash();
   h.params_text = canonical_run_text(p);
   h.particles = p.particles;

@@ -355,12 +355,12 @@ int run_study(const RunArgs& a) {
   }
   std::stringstream text;
   text << in.rdbuf();
-  std::vector<RunParams> runs;
+  std::vector<StudyRun> runs;
   std::string study_json;  // the study in protobuf's JSON form, for the archives' header
   try {
     const v1::Study study = parse_study_json(text.str());
     study_json = study_to_json(study);
-    runs = expand_runs(study);
+    runs = expand_study(study);
   } catch (const StudyError& e) {
     std::cerr << "error: " << a.study << ": " << e.what() << "\n";
     return 2;
@@ -373,8 +373,9 @@ int run_study(const RunArgs& a) {
   json results = json::array();
   int failed = 0;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    const RunParams& p = runs[i];
-    const std::string name = run_name(p), hash = canonical_run_hash(p);
+    const RunParams& p = runs[i].params;
+    const std::string& name = runs[i].name;
+    const std::string hash = canonical_run_hash(p);
     const fs::path done = dir / (name + ".json");
     const std::string label =
         "run " + std::to_string(i + 1) + "/" + std::to_string(runs.size()) + " " + name;

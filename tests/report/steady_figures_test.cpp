@@ -269,5 +269,71 @@ TEST(HtmlReport, HoldsEveryFigureAndNeedsNothingOutsideItsFolder) {
     EXPECT_EQ(html.find(outside), std::string::npos) << outside;
 }
 
+TEST(HtmlReport, AFigureOfOnlyATableHasNoPictureAndEscapedCells) {
+  Figure table;
+  table.id = "only_table";
+  table.title = "A table <alone>";
+  table.section = "Tables & pictures";
+  table.table_header = {"a<b", "c & d"};
+  table.table_rows = {{"x \"y\"", "1 < 2"}, {"it's", "3 > 2"}};
+  table.csv = "a,b\n1,2\n";
+  Figure drawn;
+  drawn.id = "drawn";
+  drawn.title = "A picture";
+  drawn.section = "Tables & pictures";
+  drawn.series = {{"case A", "A"}};
+  drawn.points = {{0, 0.1, 1, 0.4, 0.01}, {0, 0.2, 1, 0.5, 0.01}};
+  draw_xy(drawn);
+  ASSERT_FALSE(drawn.svg.empty());
+  Figure both = drawn;
+  both.id = "both";
+  both.table_header = {"h"};
+  both.table_rows = {{"v"}};
+  const std::string html = report_html(ReportContext{}, {table, drawn, both});
+
+  const auto part = [&](const std::string& id) {
+    const std::size_t at = html.find("<figure id=\"" + id + "\">");
+    EXPECT_NE(at, std::string::npos) << id;
+    if (at == std::string::npos) return std::string();
+    return html.substr(at, html.find("</figure>", at) - at);
+  };
+  const std::string t = part("only_table");
+  EXPECT_EQ(t.find("<svg"), std::string::npos) << t;
+  EXPECT_NE(t.find("<table class=\"data\">\n<tr><th>a&lt;b</th><th>c &amp; d</th></tr>\n"
+                   "<tr><td>x \"y\"</td><td>1 &lt; 2</td></tr>\n"
+                   "<tr><td>it's</td><td>3 &gt; 2</td></tr>\n</table>\n"),
+            std::string::npos)
+      << t;
+  EXPECT_NE(t.find("<figcaption>A table &lt;alone&gt;."), std::string::npos) << t;
+  EXPECT_NE(t.find("href=\"only_table.csv\""), std::string::npos) << t;
+  EXPECT_EQ(t.find("1 < 2"), std::string::npos) << "unescaped";
+
+  // The picture still inline, no table under it.
+  const std::string d = part("drawn");
+  EXPECT_NE(d.find("<svg"), std::string::npos);
+  EXPECT_EQ(d.find("<?xml"), std::string::npos) << "the SVG inline, without its declaration";
+  EXPECT_EQ(d.find("<table"), std::string::npos);
+  // Both: the picture, then the table.
+  const std::string b = part("both");
+  const std::size_t svg = b.find("<svg"), tab = b.find("<table class=\"data\">");
+  ASSERT_NE(svg, std::string::npos);
+  ASSERT_NE(tab, std::string::npos);
+  EXPECT_LT(svg, tab);
+  EXPECT_LT(b.find("</svg>"), tab);
+  EXPECT_NE(b.find("<tr><th>h</th></tr>\n<tr><td>v</td></tr>\n</table>"), std::string::npos);
+
+  std::size_t svgs = 0, tables = 0;
+  for (std::size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1))
+    ++svgs;
+  for (std::size_t at = html.find("<table class=\"data\">"); at != std::string::npos;
+       at = html.find("<table class=\"data\">", at + 1))
+    ++tables;
+  EXPECT_EQ(svgs, 2u);
+  EXPECT_EQ(tables, 2u);
+  // One heading for the three.
+  EXPECT_EQ(html.find("<h2>Tables &amp; pictures</h2>"),
+            html.rfind("<h2>Tables &amp; pictures</h2>"));
+}
+
 }  // namespace
 }  // namespace granular::report
