@@ -66,26 +66,43 @@ v1::GetResultsResponse fetch_results(Connection& connection, const std::string& 
 }
 
 std::string render_results_table(const v1::GetResultsResponse& results) {
-  Table table({{"CASE"},
-               {"S", Align::Right},
-               {"SEED", Align::Right},
-               {"ν", Align::PlusMinus},
-               {"q/p", Align::PlusMinus},
-               {"Z", Align::PlusMinus},
-               {"c0", Align::PlusMinus},
-               {"Δσyy/P", Align::Right},
-               {"Δσxy/P", Align::Right},
-               {"F_unb", Align::Right},
-               {"NOTE"}});
+  // A run named other than by its case, S and seed (a scaling study's scaled samples,
+  // "A-S0.600-seed1-parallel") is told apart by its name, in a first column.
+  bool named = false;
+  for (const v1::RunResult& r : results.results())
+    named = named || r.name() != case_name(r.shape_case()) + "-S" + fixed(r.size_span(), 3) +
+                                     "-seed" + std::to_string(r.seed());
+  std::vector<Column> columns = {{"CASE"},
+                                 {"S", Align::Right},
+                                 {"SEED", Align::Right},
+                                 {"ν", Align::PlusMinus},
+                                 {"q/p", Align::PlusMinus},
+                                 {"Z", Align::PlusMinus},
+                                 {"c0", Align::PlusMinus},
+                                 {"Δσyy/P", Align::Right},
+                                 {"Δσxy/P", Align::Right},
+                                 {"F_unb", Align::Right},
+                                 {"NOTE"}};
+  if (named) columns.insert(columns.begin(), Column{"NAME"});
+  Table table(columns);
   // The solve's own checks (docs/accuracy.md, "Solver error"): the window's mean contact
   // stress minus wall load, over P, and the grains' mean unbalanced force over the mean
   // contact force.
-  for (const v1::RunResult& r : results.results())
-    table.add_row({case_name(r.shape_case()), fixed(r.size_span(), 3), std::to_string(r.seed()),
-                   ms(r.solid_fraction()), ms(r.q_over_p()), ms(r.coordination()),
-                   ms(r.floating_fraction()), signed_fixed(r.balance_yy().mean(), 3),
-                   signed_fixed(r.balance_xy().mean(), 3), fixed(r.unbalanced_mean().mean(), 3),
-                   note(r)});
+  for (const v1::RunResult& r : results.results()) {
+    std::vector<std::string> row = {case_name(r.shape_case()),
+                                    fixed(r.size_span(), 3),
+                                    std::to_string(r.seed()),
+                                    ms(r.solid_fraction()),
+                                    ms(r.q_over_p()),
+                                    ms(r.coordination()),
+                                    ms(r.floating_fraction()),
+                                    signed_fixed(r.balance_yy().mean(), 3),
+                                    signed_fixed(r.balance_xy().mean(), 3),
+                                    fixed(r.unbalanced_mean().mean(), 3),
+                                    note(r)};
+    if (named) row.insert(row.begin(), r.name());
+    table.add_row(row);
+  }
   std::string out = table.rows() > 0 ? table.render() : "no results yet\n";
   if (results.pending_size() > 0) {
     out += "\npending:\n";

@@ -45,6 +45,7 @@ struct Figure {
   std::string id;       // file name stem: "solid_fraction", "q_over_p", ...
   std::string title;    // with the paper's figure number
   std::string section;  // the report's heading above it (a new one where it changes)
+  std::string note;     // more of the caption, after the title (the picture shows the title only)
   std::string x_label, y_label;
   std::string x_column = "size_span";  // the CSV's name of x
   std::string series_column = "case";  // the CSV's name of the series

@@ -76,6 +76,7 @@ std::string report_html(const ReportContext& context, const std::vector<Figure>&
       h += "</table>\n";
     }
     h += "<figcaption>" + esc(f.title) + ".";
+    if (!f.note.empty()) h += " " + esc(f.note);
     if (!f.error_kind.empty()) h += " " + esc(f.error_kind) + ".";
     if (!f.references.empty()) h += " Diamonds: the paper's stated values.";
     if (!f.csv.empty())

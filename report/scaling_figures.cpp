@@ -169,8 +169,10 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
     if (q.micro && !micro) continue;
     Figure fig;
     fig.id = std::string("scaling_") + q.id;
-    fig.title = std::string("The error of each scaling method in ") + q.label +
-                ": scaled sample minus prototype, paired by seed (" + legend + ")";
+    fig.title = std::string("Scaling methods: ") + q.label + ", scaled minus prototype";
+    fig.note =
+        "Each scaled sample's steady value minus its prototype's, paired by seed. Methods: " +
+        legend + ".";
     fig.section = "Scaling methods";
     fig.x_label = "scaling method (1 to 5)";
     fig.y_label = std::string("difference in ") + q.label;

@@ -155,7 +155,9 @@ granular::v1::GetResultsResponse two_results() {
 }
 
 TEST(ClientResults, TableShowsMeanStdAlignedThenPendingRuns) {
-  const auto lines = lines_of(render_results_table(two_results()));
+  granular::v1::GetResultsResponse results = two_results();
+  results.mutable_results(1)->set_name("A-S0.500-seed1");  // named by its case, S and seed
+  const auto lines = lines_of(render_results_table(results));
   ASSERT_GE(lines.size(), 6U);
   EXPECT_EQ(lines[0].substr(0, 4), "CASE");
   EXPECT_NE(lines[1].find("0.8123 ± 0.0021"), std::string::npos) << lines[1];
@@ -166,6 +168,20 @@ TEST(ClientResults, TableShowsMeanStdAlignedThenPendingRuns) {
   EXPECT_EQ(lines[4], "pending:");
   EXPECT_NE(lines[6].find("RUNNING"), std::string::npos);
   EXPECT_NE(lines[6].find("0.100/0.300"), std::string::npos);
+}
+
+// A scaling study's scaled samples share their prototype's seed and their S may repeat: a
+// name that says more than the case, S and seed gets a first column.
+TEST(ClientResults, RunsNamedBeyondCaseSpanAndSeedShowTheirNames) {
+  granular::v1::GetResultsResponse results = two_results();
+  results.mutable_results(1)->set_name("A-S0.000-seed1-parallel");
+  const auto lines = lines_of(render_results_table(results));
+  ASSERT_GE(lines.size(), 3U);
+  EXPECT_EQ(lines[0].substr(0, 4), "NAME");
+  EXPECT_NE(lines[0].find("CASE"), std::string::npos);
+  EXPECT_EQ(lines[1].rfind("A-S0.000-seed1 ", 0), 0U) << lines[1];
+  EXPECT_EQ(lines[2].rfind("A-S0.000-seed1-parallel ", 0), 0U) << lines[2];
+  EXPECT_EQ(column_of(lines[1], "0.0310"), column_of(lines[2], "0.0310"));
 }
 
 TEST(ClientResults, CsvHasMeanAndStdColumnsAndQuotesNames) {

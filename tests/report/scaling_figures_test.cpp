@@ -212,9 +212,9 @@ TEST(ScalingFigures, EveryFigureInOrderWithTheMeanOfThePairedDifferences) {
     EXPECT_TRUE(f.table_header.empty() && f.table_rows.empty()) << f.id;
     tinyxml2::XMLDocument doc;
     ASSERT_EQ(doc.Parse(f.svg.c_str(), f.svg.size()), tinyxml2::XML_SUCCESS) << f.id;
-    // Every method's label in the title's legend.
+    // Every method's label in the note's legend.
     for (const std::string& key : scaling_method_keys())
-      EXPECT_NE(f.title.find(scaling_method_label(key)), std::string::npos) << f.title;
+      EXPECT_NE(f.note.find(scaling_method_label(key)), std::string::npos) << f.note;
 
     ASSERT_EQ(f.points.size(), 10u) << f.id;
     std::set<std::pair<int, int>> places;
