@@ -88,7 +88,7 @@ report::RunMicro micro_from_window_json(const report::RunKey& key, const json& w
 }
 
 report::RunMicro fetch_run_micro(Connection& connection, const report::RunKey& key,
-                                 double from_strain) {
+                                 double from_strain, bool orientation_history) {
   v1::QueryFrameRequest request;
   request.set_run_id(key.run_id);
   request.set_from_strain(from_strain);
@@ -108,7 +108,7 @@ report::RunMicro fetch_run_micro(Connection& connection, const report::RunKey& k
   report::RunMicro m = micro_from_window_json(key, parsed);
   // The orientation at every archived frame: the shear's frames (the compressed sample's is at
   // strain 0).
-  for (int k = 0; k < window.frame_count(); ++k) {
+  for (int k = 0; orientation_history && k < window.frame_count(); ++k) {
     v1::QueryFrameRequest one;
     one.set_run_id(key.run_id);
     one.mutable_frame()->set_index(k);

@@ -20,7 +20,8 @@ report::RunMicro micro_from_window_json(const report::RunKey& key, const nlohman
 // Both fetches for one run. `from_strain` is the start of its steady window (RunResult's). The
 // analysis uses 36 angular bins and shape classes of width 1 in lambda. Throws ClientError
 // (client/rpc_error.hpp) for a failed call, std::invalid_argument for an answer it cannot read.
+// Without orientation_history, the window alone (one call; orientation_history left empty).
 report::RunMicro fetch_run_micro(Connection& connection, const report::RunKey& key,
-                                 double from_strain);
+                                 double from_strain, bool orientation_history = true);
 
 }  // namespace granular::client

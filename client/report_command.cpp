@@ -127,8 +127,12 @@ int write_report(Connection& connection, const ReportArgs& args, std::ostream& o
       ScalingRuns scaling = scaling_runs(connection, record, results, args.steady_only);
       context.studies.push_back(id + " \"" + study.name() +
                                 "\" (scaling methods): " + std::to_string(scaling.pairs.size()) +
-                                " scaled runs beside their prototypes, " +
-                                std::to_string(scaling.unpaired) + " without a result");
+                                " scaled runs beside their prototypes" +
+                                (scaling.unpaired ? ", " + std::to_string(scaling.unpaired) +
+                                                        " left out (their prototype has no result)"
+                                                  : std::string()) +
+                                ", " + std::to_string(results.pending_size()) +
+                                " runs without a result");
       context.settings.push_back(settings_line(record));
       pending += results.pending_size();
       for (report::ScaledPair& p : scaling.pairs)

@@ -17,12 +17,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   granular::v1::Study study;
   if (!study.ParseFromArray(data, static_cast<int>(size))) return 0;  // gRPC refuses it first
   try {
-    const std::vector<granular::RunParams> runs = granular::expand_runs(study);
+    // As the server expands a study: with the names it stores.
+    const std::vector<granular::StudyRun> runs = granular::expand_study(study);
     (void)granular::study_to_json(granular::with_defaults(study));
+    if (runs.size() != granular::study_run_count(study)) std::abort();
     for (std::size_t k = 0; k < runs.size(); ++k) {
-      (void)granular::run_name(runs[k]);
-      const std::string text = granular::canonical_run_text(runs[k]);
-      const std::string hash = granular::canonical_run_hash(runs[k]);
+      if (runs[k].name.empty()) std::abort();
+      const std::string text = granular::canonical_run_text(runs[k].params);
+      const std::string hash = granular::canonical_run_hash(runs[k].params);
       if (k < 4 && granular::canonical_run_hash(granular::canonical_run_params(text, hash)) != hash)
         std::abort();  // the text does not read back to the run it was made from
     }

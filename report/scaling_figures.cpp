@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "protocol/scaled_samples.hpp"
+
 namespace granular::report {
 
 namespace {
@@ -40,11 +42,26 @@ int method_index(const std::string& key) {
   return static_cast<int>(at - keys.begin());
 }
 
-// (case, S): the series of the figures.
-using Place = std::pair<int, double>;
+// (study, case, S): the series of the figures.
+struct Place {
+  int shape_case = 0;  // 0 A, 1 B
+  double size_span = 0.0;
+  std::string study;
+  auto operator<=>(const Place&) const = default;
+  bool operator==(const Place&) const = default;
+};
 
-std::string place_label(const Place& p) {
-  return std::string("case ") + (p.first == 0 ? "A" : "B") + ", S = " + fixed_text(p.second, 3);
+// "case A, S = 0.600", and the study where the pairs come from several.
+std::string place_label(const Place& p, bool with_study) {
+  return std::string("case ") + (p.shape_case == 0 ? "A" : "B") +
+         ", S = " + fixed_text(p.size_span, 3) +
+         (with_study ? " (" + p.study + ")" : std::string());
+}
+
+// The CSV's: "A-S0.600", or "A-S0.600-STUDY".
+std::string place_key(const Place& p, bool with_study) {
+  return std::string(p.shape_case == 0 ? "A" : "B") + "-S" + fixed_text(p.size_span, 3) +
+         (with_study ? "-" + p.study : std::string());
 }
 
 // The paired differences of one quantity at one (case, S, method), as make_point takes them:
@@ -74,16 +91,26 @@ void check_finite(const ScalingValues& v, const Quantity& q) {
 }  // namespace
 
 const std::vector<std::string>& scaling_method_keys() {
-  static const std::vector<std::string> keys = {
-      "scalping-kept", "scalping-redrawn", "replacement-kept", "replacement-redrawn", "parallel"};
+  // scaled_samples' order (protocol/scaled_samples.hpp), the names its runs end with.
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    for (const ScalingMethod m : {ScalingMethod::Scalping, ScalingMethod::Replacement})
+      for (const ScaledShapes shapes : {ScaledShapes::Kept, ScaledShapes::Redrawn})
+        k.push_back(ScaledSample{m, shapes, {}, 1.0}.key());
+    k.push_back(ScaledSample{ScalingMethod::Parallel, ScaledShapes::Kept, {}, 1.0}.key());
+    return k;
+  }();
   return keys;
 }
 
 std::string scaling_method_label(const std::string& key) {
-  if (key == "parallel") return "parallel gradation";
-  const std::size_t dash = key.find('-');
-  if (dash == std::string::npos) return key;
-  return key.substr(0, dash) + ", shapes " + key.substr(dash + 1);
+  for (const ScalingMethod m :
+       {ScalingMethod::Scalping, ScalingMethod::Replacement, ScalingMethod::Parallel})
+    for (const ScaledShapes shapes : {ScaledShapes::Kept, ScaledShapes::Redrawn}) {
+      const ScaledSample sample{m, shapes, {}, 1.0};
+      if (sample.key() == key) return sample.label();
+    }
+  return key;
 }
 
 std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
@@ -93,7 +120,8 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
   });
   // (place, method) -> its pairs; one pair per seed.
   std::map<std::pair<Place, int>, std::vector<const ScaledPair*>> groups;
-  std::map<std::tuple<int, double, std::uint64_t, int>, const ScaledPair*> seen;
+  std::map<std::pair<Place, std::pair<std::uint64_t, int>>, const ScaledPair*> seen;
+  std::set<std::string> studies;
   for (const ScaledPair& p : pairs) {
     if (p.shape_case == ShapeCase::Custom)
       throw std::invalid_argument("report: the prototype of run " + p.scaled.run_id +
@@ -103,7 +131,8 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
                                   " has a non-finite size span");
     const int m = method_index(p.method);
     const int c = p.shape_case == ShapeCase::A ? 0 : 1;
-    const auto [at, fresh] = seen.emplace(std::tuple{c, p.size_span, p.seed, m}, &p);
+    const Place place{c, p.size_span, p.study};
+    const auto [at, fresh] = seen.emplace(std::pair{place, std::pair{p.seed, m}}, &p);
     if (!fresh) {
       if (at->second->scaled.run_id == p.scaled.run_id &&
           at->second->prototype.run_id == p.prototype.run_id)
@@ -111,7 +140,7 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
       throw std::invalid_argument("report: runs " + at->second->scaled.run_id + " (prototype " +
                                   at->second->prototype.run_id + ") and " + p.scaled.run_id +
                                   " (prototype " + p.prototype.run_id + ") are both " + p.method +
-                                  " of " + place_label({c, p.size_span}) + ", seed " +
+                                  " of " + place_label(place, true) + ", seed " +
                                   std::to_string(p.seed));
     }
     for (const Quantity& q : quantities()) {
@@ -119,11 +148,13 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
       check_finite(p.prototype, q);
       check_finite(p.scaled, q);
     }
-    groups[{{c, p.size_span}, m}].push_back(&p);
+    groups[{place, m}].push_back(&p);
+    studies.insert(p.study);
   }
+  const bool with_study = studies.size() > 1;
   std::vector<Place> places;
   for (const auto& [key, unused] : groups)
-    if (places.empty() || places.back() != key.first) places.push_back(key.first);
+    if (places.empty() || !(places.back() == key.first)) places.push_back(key.first);
 
   std::string legend;
   for (std::size_t i = 0; i < scaling_method_keys().size(); ++i)
@@ -134,18 +165,23 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
   figures.reserve(1 + quantities().size());  // `table` stays valid
   Figure& table = figures.front();
   table.id = "scaling_errors";
-  table.title =
-      "Each scaled sample's steady state minus its prototype's, paired by seed (mean "
-      "+- twice the standard error; the relative error against the prototype's mean "
-      "in brackets)";
+  const bool one_seed =
+      std::any_of(groups.begin(), groups.end(), [](const auto& g) { return g.second.size() < 2; });
+  table.title = std::string(
+                    "Each scaled sample's steady state minus its prototype's, paired by "
+                    "seed (the mean +- ") +
+                (one_seed ? "twice the standard error over the seeds, or with one seed twice the "
+                            "root sum of squares of the two runs' deviations over their windows"
+                          : "twice the standard error over the seeds") +
+                "; the relative error against the prototype's mean in brackets)";
   table.section = "Scaling methods";
   table.table_header = {"case, S", "method", "seeds"};
-  table.csv = "case,size_span,method,quantity,seeds,prototype,difference,error,relative\n";
+  table.csv = "study,case,size_span,method,quantity,seeds,prototype,difference,error,relative\n";
   for (const Quantity& q : quantities())
     if (!q.micro || micro) table.table_header.push_back(std::string("d ") + q.label);
   for (const auto& [key, group] : groups) {
     const auto& [place, m] = key;
-    std::vector<std::string> row = {place_label(place),
+    std::vector<std::string> row = {place_label(place, with_study),
                                     scaling_method_label(scaling_method_keys()[m]),
                                     std::to_string(group.size())};
     for (const Quantity& q : quantities()) {
@@ -156,8 +192,8 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
       row.push_back(fixed_text(d.mean, 4) + " +- " + fixed_text(d.error, 4) +
                     (std::isfinite(relative) ? " (" + fixed_text(100.0 * relative, 1) + " %)"
                                              : std::string()));
-      table.csv += std::string(place.first == 0 ? "A" : "B") + "," + exact_text(place.second) +
-                   "," + scaling_method_keys()[m] + "," + q.id + "," +
+      table.csv += place.study + "," + std::string(place.shape_case == 0 ? "A" : "B") + "," +
+                   exact_text(place.size_span) + "," + scaling_method_keys()[m] + "," + q.id + "," +
                    std::to_string(group.size()) + "," + exact_text(reference) + "," +
                    exact_text(d.mean) + "," + exact_text(d.error) + "," +
                    (std::isfinite(relative) ? exact_text(relative) : std::string()) + "\n";
@@ -179,8 +215,7 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
     fig.x_column = "method";
     fig.series_column = "prototype";
     for (const Place& p : places)
-      fig.series.push_back(
-          {place_label(p), std::string(p.first == 0 ? "A" : "B") + "-S" + fixed_text(p.second, 3)});
+      fig.series.push_back({place_label(p, with_study), place_key(p, with_study)});
     for (const auto& [key, group] : groups) {
       const auto& [place, m] = key;
       const int series =
@@ -189,15 +224,23 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
       if (q.field != &ScalingValues::q_over_p) continue;
       const FigurePoint& d = fig.points.back();
       TrendCheck t;
-      t.claim = place_label(place) + ", " + scaling_method_label(scaling_method_keys()[m]) +
-                ": q/p as the prototype's";
-      t.verdict = std::abs(d.mean) <= d.error ? Verdict::Agrees : Verdict::Differs;
+      t.claim = place_label(place, with_study) + ", " +
+                scaling_method_label(scaling_method_keys()[m]) + ": q/p as the prototype's";
+      // With one seed the bar is the runs' fluctuation in time, which says nothing of how far
+      // another sample of each would be: no verdict.
+      t.verdict = d.runs < 2                    ? Verdict::NotResolved
+                  : std::abs(d.mean) <= d.error ? Verdict::Agrees
+                                                : Verdict::Differs;
       t.detail = "difference " + fixed_text(d.mean, 4) + " +- " + fixed_text(d.error, 4) +
                  " over " + std::to_string(d.runs) + (d.runs == 1 ? " seed" : " seeds") +
                  " (prototype " + fixed_text(mean_of(group, q), 4) + ")";
       fig.trends.push_back(std::move(t));
     }
-    fig.error_kind = error_kind_text(fig.points);
+    fig.error_kind =
+        one_seed ? "Bars: twice the standard error of the paired differences over the seeds; "
+                   "with one seed, twice the root sum of squares of the two runs' deviations "
+                   "over their windows (fluctuation in time, not the scatter between samples)"
+                 : "Bars: twice the standard error of the paired differences over the seeds";
     draw_xy(fig);
     figures.push_back(std::move(fig));
   }

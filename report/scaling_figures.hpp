@@ -3,9 +3,10 @@
 // the solid fraction, Z, c0 and the four anisotropies.
 //
 // The error of a method is paired by seed: each scaled run minus the prototype run it was made
-// from (same case, S and seed). A point is the mean of those differences over the seeds, its
-// bar twice their standard error; with one seed, twice the root sum of the two runs' squared
-// deviations over their windows (the fluctuation in time, not the scatter between samples).
+// from (same study, case, S and seed). A point is the mean of those differences over the
+// seeds, its bar twice their standard error; with one seed, twice the root sum of the two runs'
+// squared deviations over their windows (the fluctuation in time, not the scatter between
+// samples, so a verdict needs two seeds at least).
 //
 //   scaling_errors                          every difference as a table (HTML and CSV), with
 //                                           the prototype's value and the relative error
@@ -13,11 +14,13 @@
 //                                           series per case and S
 //
 // The q/p figure also says, per case, S and method, whether the scaled sample's q/p is the
-// prototype's within its bar ("agrees") or not ("differs"): the paper's conclusion is that
+// prototype's within its bar ("agrees") or not ("differs"; "not resolved" with one seed): the
+// paper's conclusion is that
 // a scaling that discards the size classes changes the strength where the shapes depend on
 // the size.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,7 +29,7 @@
 namespace granular::report {
 
 // The methods in the order of the figures' x, 1 to 5, as their run names end
-// (study/study_runs.hpp, expand_study): "scalping-kept", ..., "parallel".
+// (ScaledSample::key, protocol/scaled_samples.hpp): "scalping-kept", ..., "parallel".
 const std::vector<std::string>& scaling_method_keys();
 // "scalping, shapes kept", ...
 std::string scaling_method_label(const std::string& key);
@@ -41,11 +44,14 @@ struct ScalingValues {
   MeanStd a_branch, a_radial, a_orthoradial, a_length;
 };
 
-// A scaled run beside its prototype: the prototype's case and S, the seed they share.
+// A scaled run beside its prototype: the prototype's case and S, the seed they share, and the
+// study they belong to (two scaling studies of one case and S, at two cuts or grain counts,
+// are two series).
 struct ScaledPair {
   ShapeCase shape_case = ShapeCase::A;
   double size_span = 0.0;
   std::uint64_t seed = 1;
+  std::string study;   // e.g. the study's id; named in the series where the pairs have several
   std::string method;  // a key of scaling_method_keys()
   ScalingValues prototype, scaled;
 };

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "granular/v1/study.pb.h"
+#include "protocol/scaled_samples.hpp"
 
 namespace granular {
 
@@ -45,8 +46,8 @@ inline constexpr double kFullScalingSpans[] = {0.3, 0.6, 0.9};
 
 struct CampaignOptions {
   CampaignScale scale = CampaignScale::Reduced;
-  int seeds = 1;      // seeds 1..seeds of every S; in [1, 1000]
-  double cut = 0.75;  // scaling study only: ScalingSettings.cut, in (0.5, 1)
+  int seeds = 1;                    // seeds 1..seeds of every S; in [1, 1000]
+  double cut = kDefaultScalingCut;  // scaling study only: ScalingSettings.cut, in (0.5, 1)
 };
 
 // The studies of the paper's campaign, every field set from this file's constants (nothing is

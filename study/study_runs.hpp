@@ -29,8 +29,8 @@ std::vector<RunParams> expand_runs(const granular::v1::Study& study);
 struct StudyRun {
   RunParams params;
   std::string name;  // run_name(params); a scaled sample's: its prototype's + "-" + method
-  std::string
-      method;  // "" for a run the study names; else ScaledSample::key(), "scalping-kept" ...
+  // "" for a run the study names; a scaled sample's ScaledSample::key(), "scalping-kept", ...
+  std::string method;
   std::size_t prototype = 0;  // the index of its prototype in the expansion (its own for one)
 };
 

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <string_view>
@@ -133,7 +134,11 @@ void require_scalable(const granular::v1::Study& study, double lambda_min, doubl
   if (study.case_() != Study::A && study.case_() != Study::B)
     refuse("case", "must be A or B in a scaling study (the prototype's correlation)",
            Study::ShapeCase_Name(study.case_()));
-  if (!study.psd().empty())
+  const bool uniform =
+      study.psd().empty() || (study.psd_size() == 2 && study.psd(0).u() == 0.0 &&
+                              study.psd(0).passing() == 0.0 && study.psd(1).u() == 1.0 &&
+                              study.psd(1).passing() == 1.0);  // the table of the uniform grading
+  if (!uniform)
     refuse("psd", "must be empty in a scaling study (the prototype has the uniform grading)",
            std::to_string(study.psd_size()) + " points");
   for (int i = 0; i < study.size_spans_size(); ++i)
@@ -145,7 +150,7 @@ void require_scalable(const granular::v1::Study& study, double lambda_min, doubl
                            static_cast<std::size_t>(std::max(study.seeds_size(), 1)) *
                            (1 + kScaledSamples);  // study_run_count (study_runs.hpp)
   if (runs > kMaxRunsPerStudy)
-    refuse("seeds",
+    refuse(study.seeds().empty() ? "size_spans" : "seeds",
            "make too many runs: size_spans x seeds x " + std::to_string(1 + kScaledSamples) +
                " must be at most " + std::to_string(kMaxRunsPerStudy) + " in a scaling study",
            std::to_string(runs) + " runs");
@@ -207,6 +212,29 @@ void validate_study(const granular::v1::Study& study) {
     if (!fresh) {
       refuse(indexed("size_spans", i), "repeats size_spans[" + std::to_string(at->second) + "]",
              show(s));
+    }
+  }
+
+  if (study.has_scaling()) {
+    // Each span of a scaling study costs its scaled samples' tables (about 2 ms), and the
+    // report pairs the runs by name, which holds S to 3 decimals.
+    if (static_cast<std::size_t>(study.size_spans_size()) > kMaxScalingSpans)
+      refuse(
+          "size_spans",
+          "must have at most " + std::to_string(kMaxScalingSpans) + " entries in a scaling study",
+          std::to_string(study.size_spans_size()));
+    std::map<std::string, int> first_name;
+    for (int i = 0; i < study.size_spans_size(); ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%.3f", study.size_spans(i));
+      const auto [at, fresh] = first_name.emplace(name, i);
+      if (!fresh)
+        refuse(indexed("size_spans", i),
+               "must differ from size_spans[" + std::to_string(at->second) +
+                   "] in its first 3 decimals in a scaling study (its runs are named by S to 3 "
+                   "decimals: " +
+                   std::string(name) + ")",
+               show(study.size_spans(i)));
     }
   }
 

@@ -12,6 +12,7 @@ namespace granular {
 inline constexpr std::size_t kMaxRunsPerStudy = 100000;  // size_spans x seeds
 inline constexpr std::size_t kMaxCustomLambdaPoints = 1000;
 inline constexpr std::size_t kMaxPsdPoints = 1000;
+inline constexpr std::size_t kMaxScalingSpans = 100;  // size_spans of a scaling study
 inline constexpr std::size_t kMaxNameBytes = 256;
 inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 
@@ -23,7 +24,8 @@ inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 //
 //   name, description  at most kMaxNameBytes / kMaxDescriptionBytes bytes
 //   case               A, B or CUSTOM (unspecified or an unknown number refused)
-//   size_spans         at least one; each S in [0, 0.95]; no S twice (-0 and 0 are one S)
+//   size_spans         at least one; each S in [0, 0.95]; no S twice (-0 and 0 are one S);
+//                      in a scaling study at most kMaxScalingSpans, no two alike to 3 decimals
 //   lambda_min         in [1, 10]                 (checked for every case)
 //   lambda_max         in [lambda_min, 10]        (checked for every case)
 //   custom_lambda      CUSTOM: 1 to kMaxCustomLambdaPoints points, each with u and lambda
@@ -50,7 +52,8 @@ inline constexpr std::size_t kMaxDescriptionBytes = 65536;
 //   output.output_every_strain      in (0, target_strain]
 //   output.checkpoint_every_strain  > 0
 //   scaling            (a scaling study, checked last) scaling.cut in (0.5, 1), default
-//                      kDefaultScalingCut; case A or B; psd empty; every S above 0;
+//                      kDefaultScalingCut; case A or B; psd empty (or the uniform table);
+//                      every S above 0;
 //                      size_spans x seeds x (1 + kScaledSamples) at most kMaxRunsPerStudy;
 //                      every scaled sample within kMaxParticles (refused on particles)
 void validate_study(const granular::v1::Study& study);

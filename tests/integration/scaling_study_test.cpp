@@ -88,8 +88,11 @@ TEST_F(ScalingStudyTest, ScaledSamplesRunBesideTheirPrototypeAndTheReportCompare
   const std::string html = read_text(report / "report.html");
   EXPECT_NE(html.find("Scaling methods"), std::string::npos);
   EXPECT_NE(html.find("<table class=\"data\">"), std::string::npos);
-  EXPECT_NE(reported.out.find("parallel gradation: q/p as the prototype's"), std::string::npos)
-      << reported.out;
+  // One seed: the bars are the runs' fluctuation in time, and no verdict is given.
+  const std::size_t at = reported.out.find("parallel gradation: q/p as the prototype's");
+  ASSERT_NE(at, std::string::npos) << reported.out;
+  const std::string line = reported.out.substr(at, reported.out.find('\n', at) - at);
+  EXPECT_NE(line.find("not resolved"), std::string::npos) << line;
   for (const char* id : {"scaling_q_over_p", "scaling_solid_fraction", "scaling_coordination",
                          "scaling_floating_fraction", "scaling_a_branch", "scaling_a_radial",
                          "scaling_a_orthoradial", "scaling_a_length"}) {
@@ -121,9 +124,10 @@ TEST_F(ScalingStudyTest, ScaledSamplesRunBesideTheirPrototypeAndTheReportCompare
   ASSERT_EQ(table.size(), 1u + 5u * 8u);
   int checked = 0;
   for (const auto& row : table)
-    if (row.size() > 5 && row[3] == "solid_fraction" && row[2] == "scalping-kept") {
-      EXPECT_EQ(std::stod(row[5]), by_name.at(names[0])->solid_fraction().mean());
-      EXPECT_EQ(std::stod(row[6]), by_name.at(names[1])->solid_fraction().mean() -
+    if (row.size() > 6 && row[4] == "solid_fraction" && row[3] == "scalping-kept") {
+      EXPECT_EQ(row[0], study_id);
+      EXPECT_EQ(std::stod(row[6]), by_name.at(names[0])->solid_fraction().mean());
+      EXPECT_EQ(std::stod(row[7]), by_name.at(names[1])->solid_fraction().mean() -
                                        by_name.at(names[0])->solid_fraction().mean());
       ++checked;
     }

@@ -26,6 +26,7 @@ namespace granular::report {
 namespace {
 
 constexpr double kSpan = 0.6;
+const std::string kStudy = "st-scaling";
 
 // The quantities in the module's order: the figure's id after "scaling_", the field.
 struct Quantity {
@@ -91,6 +92,7 @@ ScaledPair pair(int c, double s, int seed, int method, bool micro = true) {
   p.size_span = s;
   p.seed = static_cast<std::uint64_t>(seed);
   p.method = scaling_method_keys()[std::size_t(method)];
+  p.study = kStudy;
   p.prototype = values(prototype_id(c, s, seed), c, seed, -1, micro);
   p.scaled = values(scaled_id(c, s, seed, method), c, seed, method, micro);
   return p;
@@ -288,11 +290,12 @@ TEST(ScalingFigures, TheTableHoldsEveryDifferenceWithThePrototypeAndTheRelativeE
   const auto rows = csv_rows(t.csv);
   ASSERT_EQ(rows.size(), 1u + 2u * 5u * 8u) << t.csv;
   EXPECT_EQ(t.csv.substr(0, t.csv.find('\n')),
-            "case,size_span,method,quantity,seeds,prototype,difference,error,relative");
+            "study,case,size_span,method,quantity,seeds,prototype,difference,error,relative");
   std::set<std::string> seen;
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    const auto& row = rows[i];
-    ASSERT_EQ(row.size(), 9u) << t.csv;
+    ASSERT_EQ(rows[i].size(), 10u) << t.csv;
+    EXPECT_EQ(rows[i][0], kStudy);
+    const std::vector<std::string> row(rows[i].begin() + 1, rows[i].end());
     ASSERT_TRUE(row[0] == "A" || row[0] == "B") << row[0];
     const int c = row[0] == "A" ? 0 : 1;
     EXPECT_EQ(std::stod(row[1]), kSpan);
@@ -330,8 +333,9 @@ TEST(ScalingFigures, OneSeedBarsAreTheWindowsDeviations) {
   for (const Quantity& q : quantities()) {
     const Figure& f = figure(figures, std::string("scaling_") + q.id);
     ASSERT_EQ(f.points.size(), 10u);
-    EXPECT_EQ(f.error_kind.find("standard error"), std::string::npos) << f.error_kind;
-    EXPECT_NE(f.error_kind.find("one run"), std::string::npos) << f.error_kind;
+    EXPECT_NE(f.error_kind.find("with one seed, twice the root sum of squares of the two runs'"),
+              std::string::npos)
+        << f.error_kind;
     for (const FigurePoint& p : f.points) {
       const int m = int(std::lround(p.x)) - 1;
       const ScaledPair* pp = nullptr;
@@ -348,10 +352,58 @@ TEST(ScalingFigures, OneSeedBarsAreTheWindowsDeviations) {
       EXPECT_GT(p.error, 2.0 * std::max(s.std, r.std)) << "both windows count";
     }
   }
-  // The trend's detail says one seed.
+  // The trend's detail says one seed, and one seed gives no verdict: its bar is the runs'
+  // fluctuation in time.
   const TrendCheck& t =
       trend(figure(figures, "scaling_q_over_p"), "case B, S = 0.600, parallel gradation");
   EXPECT_NE(t.detail.find("over 1 seed "), std::string::npos) << t.detail;
+  for (const TrendCheck& each : figure(figures, "scaling_q_over_p").trends)
+    EXPECT_EQ(each.verdict, Verdict::NotResolved) << each.claim;
+  EXPECT_NE(figures[0].title.find("with one seed"), std::string::npos) << figures[0].title;
+}
+
+// Two scaling studies of one case and S (two cuts): two series, each named by its study, and
+// their pairs kept apart.
+TEST(ScalingFigures, TwoStudiesOfOnePlaceAreTwoSeries) {
+  std::vector<ScaledPair> pairs = study(2);
+  std::vector<ScaledPair> other = study(2);
+  for (ScaledPair& p : other) {
+    p.study = "st-other";
+    p.scaled.run_id += "-other";
+    p.prototype.run_id += "-other";
+    p.scaled.q_over_p.mean += 1.0;
+  }
+  pairs.insert(pairs.end(), other.begin(), other.end());
+  const std::vector<Figure> figures = scaling_figures(pairs);
+  const Figure& f = figure(figures, "scaling_q_over_p");
+  ASSERT_EQ(f.series.size(), 4u);
+  std::set<std::string> labels, keys;
+  for (const FigureSeries& s : f.series) {
+    labels.insert(s.label);
+    keys.insert(s.key);
+  }
+  EXPECT_EQ(labels.count("case A, S = 0.600 (st-other)"), 1u);
+  EXPECT_EQ(labels.count("case A, S = 0.600 (st-scaling)"), 1u);
+  EXPECT_EQ(keys.count("A-S0.600-st-other"), 1u);
+  EXPECT_EQ(keys.size(), 4u);
+  ASSERT_EQ(f.points.size(), 20u);
+  for (const FigurePoint& p : f.points)
+    EXPECT_EQ(p.runs, 2);
+  // The shifted study's points are 1 above the other's, method by method.
+  int shifted = 0;
+  for (std::size_t i = 0; i < f.series.size(); ++i)
+    if (f.series[i].key.find("st-other") != std::string::npos)
+      for (const FigurePoint& p : f.points)
+        if (p.series == int(i)) {
+          for (const FigurePoint& q : f.points)
+            if (q.x == p.x && f.series[std::size_t(q.series)].key ==
+                                  f.series[i].key.substr(0, 8) + "-st-scaling") {
+              EXPECT_NEAR(p.mean - q.mean, 1.0, 1e-12);
+              ++shifted;
+            }
+        }
+  EXPECT_EQ(shifted, 10);
+  EXPECT_EQ(figures[0].table_rows.size(), 20u);
 }
 
 TEST(ScalingFigures, WithoutTheAnisotropiesOnlyTheSteadyQuantities) {
@@ -494,14 +546,14 @@ TEST(ScalingFigures, NoRelativeErrorAgainstAPrototypeOfZero) {
   const auto figures = scaling_figures(pairs);
   const Figure& t = figure(figures, "scaling_errors");
   int rows_of_c0 = 0;
-  for (const auto& row : csv_rows(t.csv))
-    if (row.size() > 3 && row[3] == "floating_fraction") {
+  for (const auto& row : csv_rows(t.csv))  // study,case,size_span,method,quantity,...
+    if (row.size() > 4 && row[4] == "floating_fraction") {
       ++rows_of_c0;
-      ASSERT_EQ(row.size(), 9u);
-      EXPECT_EQ(std::stod(row[5]), 0.0);
-      EXPECT_EQ(row[8], "") << "no relative error against 0";
-    } else if (row.size() > 3 && row[3] != "quantity") {
-      EXPECT_NE(row[8], "") << row[3];
+      ASSERT_EQ(row.size(), 10u);
+      EXPECT_EQ(std::stod(row[6]), 0.0);
+      EXPECT_EQ(row[9], "") << "no relative error against 0";
+    } else if (row.size() > 4 && row[4] != "quantity") {
+      EXPECT_NE(row[9], "") << row[4];
     }
   EXPECT_EQ(rows_of_c0, 10);
   // In the HTML table: the difference without the bracket. c0 is the seventh column.

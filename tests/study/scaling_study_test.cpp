@@ -149,6 +149,13 @@ TEST(ScalingStudy, WhatCannotBeScaledIsRefusedByField) {
            s.add_seeds(static_cast<std::uint64_t>(k));
        },
        "seeds", "100008 runs"},
+      // Runs named alike: S to 3 decimals.
+      {[](Study& s) { s.add_size_spans(0.5004); }, "size_spans[2]", "0.5004"},
+      {[](Study& s) {
+         for (int k = 0; k < 100; ++k)
+           s.add_size_spans(0.1 + 0.001 * k);
+       },
+       "size_spans", "102"},
       // The parallel-graded sample of 150 000 grains at S = 0.7 needs more than the limit.
       {[](Study& s) { s.set_particles(150000); }, "particles", "150000"},
   };
@@ -160,6 +167,21 @@ TEST(ScalingStudy, WhatCannotBeScaledIsRefusedByField) {
     EXPECT_NE(message.find(b.value), std::string::npos) << message;
     EXPECT_EQ(refusal([&] { expand_study(s); }).first, b.field);
   }
+  // The uniform grading's own table is no grading.
+  Study diagonal = scaling_study();
+  for (const double x : {0.0, 1.0}) {
+    auto* p = diagonal.add_psd();
+    p->set_u(x);
+    p->set_passing(x);
+  }
+  EXPECT_NO_THROW(validate_study(diagonal));
+  // Too many runs with no seeds given is the spans' doing.
+  Study many = scaling_study();
+  many.clear_seeds();
+  many.clear_size_spans();
+  for (int k = 0; k < 100; ++k)
+    many.add_size_spans(0.05 + 0.002 * k);
+  EXPECT_NO_THROW(validate_study(many));
   // The same study without scaling is valid: the refusals are the scaling's.
   Study s = scaling_study();
   s.set_size_spans(1, 0.0);
