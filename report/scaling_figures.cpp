@@ -121,7 +121,7 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
   // (place, method) -> its pairs; one pair per seed.
   std::map<std::pair<Place, int>, std::vector<const ScaledPair*>> groups;
   std::map<std::pair<Place, std::pair<std::uint64_t, int>>, const ScaledPair*> seen;
-  std::set<std::string> studies;
+  std::map<std::pair<int, double>, std::set<std::string>> studies_at;
   for (const ScaledPair& p : pairs) {
     if (p.shape_case == ShapeCase::Custom)
       throw std::invalid_argument("report: the prototype of run " + p.scaled.run_id +
@@ -149,9 +149,11 @@ std::vector<Figure> scaling_figures(const std::vector<ScaledPair>& pairs) {
       check_finite(p.scaled, q);
     }
     groups[{place, m}].push_back(&p);
-    studies.insert(p.study);
+    studies_at[{c, p.size_span}].insert(p.study);
   }
-  const bool with_study = studies.size() > 1;
+  // A study is named where two share a case and S (two cuts, two grain counts).
+  const bool with_study = std::any_of(studies_at.begin(), studies_at.end(),
+                                      [](const auto& at) { return at.second.size() > 1; });
   std::vector<Place> places;
   for (const auto& [key, unused] : groups)
     if (places.empty() || !(places.back() == key.first)) places.push_back(key.first);

@@ -404,6 +404,16 @@ TEST(ScalingFigures, TwoStudiesOfOnePlaceAreTwoSeries) {
         }
   EXPECT_EQ(shifted, 10);
   EXPECT_EQ(figures[0].table_rows.size(), 20u);
+
+  // One study per case, as `campaign scaling` makes them: no study in the names.
+  std::vector<ScaledPair> apart = study(2);
+  for (ScaledPair& p : apart)
+    if (p.shape_case == ShapeCase::B) p.study = "st-case-b";
+  const std::vector<Figure> apart_figures = scaling_figures(apart);
+  const Figure& g = figure(apart_figures, "scaling_q_over_p");
+  ASSERT_EQ(g.series.size(), 2u);
+  EXPECT_EQ(g.series[0].label, "case A, S = 0.600");
+  EXPECT_EQ(g.series[1].key, "B-S0.600");
 }
 
 TEST(ScalingFigures, WithoutTheAnisotropiesOnlyTheSteadyQuantities) {
