@@ -28,8 +28,9 @@ std::string report_html(const ReportContext& context, const std::vector<Figure>&
   h += "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;"
        "color:#222}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid "
        "#ccc;padding:0.25em 0.6em;text-align:left;vertical-align:top}.reproduced,.agrees{color:"
-       "#1e7b34}.contrary,.differs{color:#b03a2e}.not-resolved{color:#8a6d00}figure{margin:1.5em "
-       "0}</style>\n</head>\n<body>\n";
+       "#1e7b34}.contrary,.differs{color:#b03a2e}.not-resolved{color:#8a6d00}"
+       "figure{margin:1.5em 0;overflow-x:auto}table.data td{white-space:nowrap;font-size:0.85em}"
+       "</style>\n</head>\n<body>\n";
   h += "<h1>" + esc(context.title) + "</h1>\n";
   if (!context.generated.empty()) h += "<p>Generated " + esc(context.generated) + ".</p>\n";
   h += "<h2>Studies</h2>\n<ul>\n";
