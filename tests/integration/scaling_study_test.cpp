@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "tests/integration/support/harness.hpp"
+#include "tests/support/csv_rows.hpp"
 
 namespace granular::integration {
 namespace {
@@ -19,19 +20,7 @@ using json = nlohmann::json;
 
 class ScalingStudyTest : public ServiceTest {};
 
-// The CSV's rows as field lists, the header first.
-std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    std::vector<std::string> fields;
-    std::istringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');)
-      fields.push_back(cell);
-    rows.push_back(std::move(fields));
-  }
-  return rows;
-}
+using granular::testing::csv_rows;
 
 TEST_F(ScalingStudyTest, ScaledSamplesRunBesideTheirPrototypeAndTheReportComparesThem) {
   ASSERT_NO_FATAL_FAILURE(start_server());

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "report/trend_check.hpp"
+#include "tests/support/csv_rows.hpp"
 #include "tests/support/report_figures.hpp"
 
 namespace granular::report {
@@ -91,18 +92,7 @@ std::vector<RunMicro> campaign(const Shape& shape, int seeds, double window_std 
   return runs;
 }
 
-std::vector<std::vector<std::string>> csv_rows(const std::string& csv) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(csv);
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');)
-      cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
+using granular::testing::csv_rows;
 
 int count_class(const tinyxml2::XMLElement* e, const std::string& cls) {
   int n = 0;

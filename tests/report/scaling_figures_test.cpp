@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "report/html_report.hpp"
+#include "tests/support/csv_rows.hpp"
 #include "tests/support/report_figures.hpp"
 
 namespace granular::report {
@@ -149,20 +150,7 @@ Expected expected(const std::vector<ScaledPair>& pairs, int c, int method,
   return e;
 }
 
-std::vector<std::vector<std::string>> csv_rows(const std::string& csv) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(csv);
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');)
-      cells.push_back(cell);
-    // A trailing empty cell (the relative error where there is none) is a cell.
-    if (!line.empty() && line.back() == ',') cells.push_back("");
-    rows.push_back(cells);
-  }
-  return rows;
-}
+using granular::testing::csv_rows;
 
 std::vector<std::string> ids(const std::vector<Figure>& figures) {
   std::vector<std::string> out;
