@@ -226,6 +226,7 @@ CompressionReport SimpleShear::compress(std::int64_t max_steps,
     world_.step();
     rep.steps = s;
     world_.contact_records(records);
+    if (observer.on_step) observer.on_step(s, records);
     const double L = world_.period_length(), h = height();
     const StressState st = contact_stress(world_, records, L * h);
     period_rate += dt * (st.xx - P) * h / period_mass;

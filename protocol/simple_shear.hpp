@@ -35,6 +35,9 @@ namespace granular {
 // What a caller sees while the sample is compressed (called every few steps).
 struct CompressionObserver {
   std::function<void(std::int64_t step, double solid_fraction, double p)> on_progress;
+  // After every step, with that step's contacts (forces over the step): for time integrals
+  // that samples every 20 steps cannot give, such as a wall's impulse.
+  std::function<void(std::int64_t step, const std::vector<ContactRecord>& records)> on_step;
   // Return true to give up; compress() then returns with `stopped` set.
   std::function<bool()> should_stop;
 };

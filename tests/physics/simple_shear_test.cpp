@@ -44,13 +44,21 @@ struct WallSample {
 // that would each prepare it again.
 // Measured on the compressing sample every 20 steps (when the protocol samples its criteria).
 struct CompressionSample {
+  double sxx = 0.0, syy = 0.0;  // the frame's contact stress (analysis library)
+};
+
+// Every step of the compression: the walls' loads over the step and the free grains' momentum
+// at its end.
+struct CompressionStep {
+  double time = 0.0, period = 0.0;
   double top_load = 0.0, bottom_load = 0.0;  // the grains' force on each wall, per length
-  double sxx = 0.0, syy = 0.0;               // the frame's contact stress (analysis library)
+  double momentum_y = 0.0;
 };
 
 struct ShearedDisks {
   std::unique_ptr<SimpleShear> run;
   std::deque<CompressionSample> last;  // the last 2 time units of the compression
+  std::deque<CompressionStep> steps;   // the same 2 time units, every step (and one before)
   Frame compressed;
   std::vector<WallSample> wall;  // wall[0]: the end of the compression
 };
@@ -66,15 +74,29 @@ const ShearedDisks& sheared_disks() {
       r.world().contact_records(records);
       const Frame f = capture_frame(r.world(), records);
       CompressionSample m;
-      for (const FrameContact& k : f.contacts) {
-        if (k.b == kTopWall) m.top_load += k.force().y() / f.period_length;
-        if (k.b == kBottomWall) m.bottom_load -= k.force().y() / f.period_length;
-      }
       const StressState st = frame_stress(f);
       m.sxx = st.xx;
       m.syy = st.yy;
       d->last.push_back(m);
       if (d->last.size() > 50) d->last.pop_front();  // 50 samples of 20 steps of 2e-3
+    };
+    watch.on_step = [d, &r](std::int64_t, const std::vector<ContactRecord>& step_records) {
+      const BodyTable& b = r.world().bodies();
+      const BodyId top = static_cast<BodyId>(b.size() - 1);
+      CompressionStep st;
+      st.time = r.world().time();
+      st.period = r.world().period_length();
+      for (const ContactRecord& k : step_records) {
+        // The force acts on body_b, its opposite on body_a; a wall may be either.
+        const double fy = (k.fn * k.normal + k.ft * perp(k.normal)).y() / st.period;
+        const bool a_wall = b.has_wall[k.body_a] != 0, b_wall = b.has_wall[k.body_b] != 0;
+        if (b_wall) (k.body_b == top ? st.top_load : st.bottom_load) += k.body_b == top ? fy : -fy;
+        if (a_wall) (k.body_a == top ? st.top_load : st.bottom_load) += k.body_a == top ? -fy : fy;
+      }
+      for (BodyId i = 0; i < static_cast<BodyId>(b.size()); ++i)
+        if (!b.has_wall[i] && !b.absorbed[i]) st.momentum_y += b.mass[i] * b.velocity[i].y();
+      d->steps.push_back(st);
+      if (d->steps.size() > 1001) d->steps.pop_front();
     };
     r.compress(40000, watch);
     r.world().contact_records(records);
@@ -104,30 +126,45 @@ const ShearedDisks& sheared_disks() {
 // fraction) are what `reached` reports. These checks measure the last 2 time units without
 // them: the forces the grains put on each wall (the top one is held by P per length; the bottom
 // one, fixed, takes what the sample transmits: there is no gravity) and the contact stress the
-// analysis library computes from frames. A single state is a poor measure: in the last one,
-// the loads were 1.05 P on the top wall and 1.20 P on the bottom one, sxx/syy 1.25.
+// analysis library computes from frames. The loads are the time means of every step: the wall
+// forces are spiky, and the means of the 50 samples (every 20 steps) the protocol's criteria
+// use were 0.96 to 1.11 P at the bottom over seeds 1 to 8, where the time means were 0.99 to
+// 1.02. Between the two walls, the momentum theorem holds exactly: the walls' impulse on the
+// free grains over the window is the change of their momentum (no other force acts on them).
 void compression_reaches_the_pressure() {
   const ShearedDisks& d = sheared_disks();
   const CompressionReport& c = d.run->compression();
   EXPECT_TRUE(c.reached);
   ASSERT_EQ(d.last.size(), 50u);
+  ASSERT_EQ(d.steps.size(), 1001u);  // 2 time units of steps, and the state before them
   CompressionSample mean;
   for (const CompressionSample& m : d.last) {
-    mean.top_load += m.top_load / 50.0;
-    mean.bottom_load += m.bottom_load / 50.0;
     mean.sxx += m.sxx / 50.0;
     mean.syy += m.syy / 50.0;
   }
+  double top = 0.0, bottom = 0.0, impulse = 0.0, scale = 0.0;
+  const double dt = d.run->params().time_step;
+  for (std::size_t k = 1; k < d.steps.size(); ++k) {
+    const CompressionStep& s = d.steps[k];
+    top += s.top_load / 1000.0;
+    bottom += s.bottom_load / 1000.0;
+    impulse += dt * (s.bottom_load - s.top_load) * s.period;
+    scale += dt * (s.bottom_load + s.top_load) * s.period;
+  }
+  const double change = d.steps.back().momentum_y - d.steps.front().momentum_y;
   std::printf(
-      "compressed (mean of the last 2 time units): wall loads top %.4f bottom %.4f, "
-      "frame sxx %.4f syy %.4f\n",
-      mean.top_load, mean.bottom_load, mean.sxx, mean.syy);
+      "compressed (time means of the last 2 time units): wall loads top %.4f bottom %.4f, "
+      "frame sxx %.4f syy %.4f; the walls' impulse on the grains %.9f, their momentum change "
+      "%.9f\n",
+      top, bottom, mean.sxx, mean.syy, impulse, change);
+  EXPECT_NEAR(impulse, change, 1e-12 * scale);
   // The top wall, free in y with a mass, may still be settling: its mean load is P minus its
-  // mass times its mean acceleration (measured 1.008 P with NLGS, 0.964 P with the Anderson
-  // solve, whose compression met its criteria on another path).
-  EXPECT_NEAR(mean.top_load, 1.0, 0.05);
-  EXPECT_NEAR(mean.bottom_load, 1.0, 0.03);
-  EXPECT_NEAR(mean.syy / mean.bottom_load, 1.0, 0.03);  // momentum balance of the box
+  // mass times its mean acceleration.
+  EXPECT_NEAR(top, 1.0, 0.03);
+  EXPECT_NEAR(bottom, 1.0, 0.03);
+  // The sample's mean vertical stress against the mean of the loads that hold it (they differ
+  // by the grains' mean acceleration, the impulse above).
+  EXPECT_NEAR(mean.syy / (0.5 * (top + bottom)), 1.0, 0.03);
   // The barostat on the period brings sigma_xx to P as well: close to isotropic.
   EXPECT_NEAR(mean.sxx / mean.syy, 1.0, 0.1);
   const Frame& f = d.compressed;
