@@ -9,6 +9,7 @@
 
 #include "client/rpc_error.hpp"
 #include "client/table.hpp"
+#include "study/study_runs.hpp"
 
 namespace granular::client {
 
@@ -69,9 +70,15 @@ std::string render_results_table(const v1::GetResultsResponse& results) {
   // A run named other than by its case, S and seed (a scaling study's scaled samples,
   // "A-S0.600-seed1-parallel") is told apart by its name, in a first column.
   bool named = false;
-  for (const v1::RunResult& r : results.results())
-    named = named || r.name() != case_name(r.shape_case()) + "-S" + fixed(r.size_span(), 3) +
-                                     "-seed" + std::to_string(r.seed());
+  for (const v1::RunResult& r : results.results()) {
+    RunParams plain;  // what run_name makes of the run's case, S and seed alone
+    plain.shape_case = r.shape_case() == v1::Study::B        ? ShapeCase::B
+                       : r.shape_case() == v1::Study::CUSTOM ? ShapeCase::Custom
+                                                             : ShapeCase::A;
+    plain.size_span = r.size_span();
+    plain.seed = r.seed();
+    named = named || r.name() != run_name(plain);
+  }
   std::vector<Column> columns = {{"CASE"},
                                  {"S", Align::Right},
                                  {"SEED", Align::Right},

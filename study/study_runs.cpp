@@ -152,16 +152,15 @@ std::vector<StudyRun> expand_study(const Study& study) {
       // same run (one hash, computed once).
       if (run.psd == std::vector<std::pair<double, double>>{{0.0, 0.0}, {1.0, 1.0}})
         run.psd.clear();
-      const std::size_t prototype = runs.size();
-      runs.push_back({run, run_name(run), "", prototype});
+      runs.push_back({run, run_name(run)});
       if (!scaling) continue;
+      const std::string prototype = runs.back().name;
       // validate_study checked that scaled_samples takes every prototype of the study.
       if (scaled_of_span.empty()) scaled_of_span = scaled_samples(run, cut);
       for (const ScaledSample& scaled : scaled_of_span) {
         RunParams params = scaled.params;
         params.seed = seed;
-        runs.push_back({std::move(params), runs[prototype].name + "-" + scaled.key(), scaled.key(),
-                        prototype});
+        runs.push_back({std::move(params), prototype + "-" + scaled.key()});
       }
     }
   }

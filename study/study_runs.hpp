@@ -25,13 +25,11 @@ granular::v1::Study with_defaults(const granular::v1::Study& study);
 // S = 0 a case-B run is case A's (the same sample: protocol/sample.hpp), so it shares its hash.
 std::vector<RunParams> expand_runs(const granular::v1::Study& study);
 
-// A run of a study with its name and, in a scaling study, its place beside its prototype.
+// A run of a study with the name the server stores for it.
 struct StudyRun {
   RunParams params;
-  std::string name;  // run_name(params); a scaled sample's: its prototype's + "-" + method
-  // "" for a run the study names; a scaled sample's ScaledSample::key(), "scalping-kept", ...
-  std::string method;
-  std::size_t prototype = 0;  // the index of its prototype in the expansion (its own for one)
+  // run_name(params); a scaled sample's: its prototype's + "-" + ScaledSample::key()
+  std::string name;
 };
 
 // expand_runs with names. A scaling study (Study.scaling) has after each (S, seed) run, the

@@ -5,7 +5,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <map>
 #include <string>
 #include <string_view>
@@ -14,6 +13,7 @@
 #include "protocol/run_params.hpp"
 #include "protocol/sample.hpp"
 #include "protocol/scaled_samples.hpp"
+#include "study/study_runs.hpp"
 
 namespace granular {
 namespace {
@@ -146,11 +146,10 @@ void require_scalable(const granular::v1::Study& study, double lambda_min, doubl
       refuse(indexed("size_spans", i),
              "must be above 0 in a scaling study (one size has nothing to cut)",
              show(study.size_spans(i)));
-  const std::size_t runs = static_cast<std::size_t>(study.size_spans_size()) *
-                           static_cast<std::size_t>(std::max(study.seeds_size(), 1)) *
-                           (1 + kScaledSamples);  // study_run_count (study_runs.hpp)
+  // At most kMaxScalingSpans spans: too many runs is the seeds' doing.
+  const std::size_t runs = study_run_count(study);
   if (runs > kMaxRunsPerStudy)
-    refuse(study.seeds().empty() ? "size_spans" : "seeds",
+    refuse("seeds",
            "make too many runs: size_spans x seeds x " + std::to_string(1 + kScaledSamples) +
                " must be at most " + std::to_string(kMaxRunsPerStudy) + " in a scaling study",
            std::to_string(runs) + " runs");
@@ -216,24 +215,25 @@ void validate_study(const granular::v1::Study& study) {
   }
 
   if (study.has_scaling()) {
-    // Each span of a scaling study costs its scaled samples' tables (about 2 ms), and the
-    // report pairs the runs by name, which holds S to 3 decimals.
+    // Each span of a scaling study costs its scaled samples' tables (about 1 ms), and the
+    // report pairs the runs by name, which holds S to 3 decimals (run_name).
     if (static_cast<std::size_t>(study.size_spans_size()) > kMaxScalingSpans)
       refuse(
           "size_spans",
           "must have at most " + std::to_string(kMaxScalingSpans) + " entries in a scaling study",
           std::to_string(study.size_spans_size()));
     std::map<std::string, int> first_name;
+    RunParams named;  // the case and seed do not tell the names apart: the span alone does
     for (int i = 0; i < study.size_spans_size(); ++i) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%.3f", study.size_spans(i));
+      named.size_span = study.size_spans(i);
+      const std::string name = run_name(named);
       const auto [at, fresh] = first_name.emplace(name, i);
       if (!fresh)
         refuse(indexed("size_spans", i),
                "must differ from size_spans[" + std::to_string(at->second) +
                    "] in its first 3 decimals in a scaling study (its runs are named by S to 3 "
                    "decimals: " +
-                   std::string(name) + ")",
+                   name + ")",
                show(study.size_spans(i)));
     }
   }

@@ -54,8 +54,6 @@ TEST(ScalingStudy, EachRunIsFollowedByItsFiveScaledSamplesNamedByMethod) {
   for (const double span : {0.5, 0.7})
     for (const std::uint64_t seed : {3u, 4u}) {
       const StudyRun& prototype = runs[i];
-      EXPECT_EQ(prototype.method, "");
-      EXPECT_EQ(prototype.prototype, i);
       EXPECT_EQ(prototype.params.size_span, span);
       EXPECT_EQ(prototype.params.seed, seed);
       EXPECT_EQ(prototype.params.shape_case, ShapeCase::A);
@@ -65,9 +63,7 @@ TEST(ScalingStudy, EachRunIsFollowedByItsFiveScaledSamplesNamedByMethod) {
       ASSERT_EQ(expected.size(), 5u);
       for (std::size_t k = 0; k < 5; ++k) {
         const StudyRun& r = runs[i + 1 + k];
-        EXPECT_EQ(r.method, methods[k]);
-        EXPECT_EQ(r.method, expected[k].key());
-        EXPECT_EQ(r.prototype, i);
+        EXPECT_EQ(expected[k].key(), methods[k]);
         EXPECT_EQ(r.name, prototype.name + "-" + methods[k]);
         EXPECT_EQ(canonical_run_text(r.params), canonical_run_text(expected[k].params)) << r.name;
         EXPECT_EQ(r.params.seed, seed);
@@ -215,11 +211,9 @@ TEST(ScalingCampaign, EachCaseOneScalingStudyOfTheCampaignsSamples) {
         EXPECT_EQ(spans, (std::vector<double>{0.3, 0.6, 0.9}));
       const std::vector<StudyRun> runs = expand_study(s);
       EXPECT_EQ(runs.size(), spans.size() * 3 * 6);
-      for (const StudyRun& r : runs)
-        if (r.method.empty())
-          EXPECT_EQ(paper.count(canonical_run_hash(r.params)), 1u) << r.name;
-        else
-          EXPECT_EQ(paper.count(canonical_run_hash(r.params)), 0u) << r.name;
+      for (std::size_t k = 0; k < runs.size(); ++k)  // each prototype, then its five copies
+        EXPECT_EQ(paper.count(canonical_run_hash(runs[k].params)), k % 6 == 0 ? 1u : 0u)
+            << runs[k].name;
     }
   }
   CampaignOptions bad{CampaignScale::Reduced, 1, 0.4};
