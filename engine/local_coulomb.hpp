@@ -17,26 +17,34 @@
 
 namespace granular {
 
-// The Delassus block of one contact and its inverse. det is kept so a rank-deficient block
-// (e.g. two bodies that share one free axis) falls back to the sliding branches.
+// The Delassus block of one contact and its inverse, 32 bytes, so that a solver row holding it
+// is two cache lines (nlgs.hpp). The inverse is kept as one signed reciprocal of det W, whose
+// sign says how far the sticking solution W^-1 (-wf) is trusted:
+//   inv_det > 0  well conditioned: the sticking solution is tried first;
+//   inv_det < 0  positive definite but ill conditioned (det <= 1e-12 Wnn Wtt, e.g. two bodies
+//                that share one free axis, up to round-off): a sticking "solution" there is
+//                made of huge impulses along the near-null space, which change no velocity but
+//                would show up as forces, so the sliding branches are tried first;
+//   inv_det = 0  singular: no sticking solution.
+// (A stored inverse, three entries and a flag, made the rows 152 bytes and each sweep 4-10 %
+// slower at 1 000 to 10 000 grains: docs/performance.md, "Engine".)
 struct Delassus {
-  double nn, nt, tt;              // W
-  double inv_nn, inv_nt, inv_tt;  // W^-1 (when det > 0)
-  bool invertible;                // well conditioned: the sticking solution is trusted first
+  double nn, nt, tt;  // W
+  double inv_det;     // +-1 / det W, or 0 (above)
+
+  bool trusts_sticking() const { return inv_det > 0.0; }
+  // The sticking impulse s = -W^-1 wf, from the cofactors of W.
+  void sticking(double wfn, double wft, double& sn, double& st) const {
+    const double d = std::abs(inv_det);
+    sn = (nt * wft - tt * wfn) * d;
+    st = (nt * wfn - nn * wft) * d;
+  }
 };
 
 inline Delassus make_delassus(double nn, double nt, double tt) {
-  Delassus w{nn, nt, tt, 0.0, 0.0, 0.0, false};
+  Delassus w{nn, nt, tt, 0.0};
   const double det = nn * tt - nt * nt;
-  if (det > 0.0) {
-    w.inv_nn = tt / det;
-    w.inv_nt = -nt / det;
-    w.inv_tt = nn / det;
-  }
-  // A block singular up to round-off (two bodies sharing a single free axis, say) has a
-  // sticking "solution" made of huge impulses along its null space, which change no velocity
-  // but would show up as forces: such blocks try the sliding branches first.
-  w.invertible = det > 1e-12 * nn * tt && det > 0.0;
+  if (det > 0.0) w.inv_det = det > 1e-12 * nn * tt ? 1.0 / det : -1.0 / det;
   return w;
 }
 
@@ -48,9 +56,9 @@ inline void solve_coulomb(const Delassus& w, double mu, double wfn, double wft, 
     rt = 0.0;
     return;
   }
-  if (w.invertible) {
-    const double sn = -(w.inv_nn * wfn + w.inv_nt * wft);
-    const double st = -(w.inv_nt * wfn + w.inv_tt * wft);
+  if (w.trusts_sticking()) {
+    double sn, st;
+    w.sticking(wfn, wft, sn, st);
     if (sn >= 0.0 && std::abs(st) <= mu * sn) {
       rn = sn;
       rt = st;
@@ -74,9 +82,9 @@ inline void solve_coulomb(const Delassus& w, double mu, double wfn, double wft, 
     }
   }
   // An ill-conditioned but positive definite block whose only solution is sticking.
-  if (!w.invertible && w.inv_tt != 0.0) {
-    const double sn = -(w.inv_nn * wfn + w.inv_nt * wft);
-    const double st = -(w.inv_nt * wfn + w.inv_tt * wft);
+  if (w.inv_det < 0.0) {
+    double sn, st;
+    w.sticking(wfn, wft, sn, st);
     if (sn >= 0.0 && std::abs(st) <= mu * sn) {
       rn = sn;
       rt = st;

@@ -58,8 +58,10 @@ struct SolverBody {
 };
 
 // A contact as the sweep sees it. Tangent t = perp(n). The arm terms are cross(p, n) and
-// cross(p, t) with p the contact point relative to each body's centre of mass.
-struct SolverRow {
+// cross(p, t) with p the contact point relative to each body's centre of mass. 128 bytes,
+// aligned on two cache lines, so a visit never touches a third line (the sweep is bound by the
+// memory traffic of its rows and bodies at 10 000 grains: docs/performance.md, "Engine").
+struct alignas(64) SolverRow {
   std::uint32_t ba, bb;
   double nx, ny;
   double an, at, bn, bt;
@@ -69,6 +71,7 @@ struct SolverRow {
   double bias_t;  // imposed relative tangential velocity (a changing period's image motion)
   double rn, rt;
 };
+static_assert(sizeof(SolverRow) == 128, "a solver row is two cache lines");
 
 struct NlgsResult {
   int iterations = 0;

@@ -103,7 +103,7 @@ TEST(LocalCoulomb, RandomBlocksSatisfySignoriniCoulomb) {
     const double vs = std::pow(10.0, 4.0 * u(rng) - 2.0);
     const double wfn = vs * (2.0 * u(rng) - 1.0), wft = vs * (2.0 * u(rng) - 1.0);
     const Delassus w = make_delassus(b.nn, b.nt, b.tt);
-    if (!w.invertible) ++not_invertible;
+    if (!w.trusts_sticking()) ++not_invertible;
     double rn = -1.0, rt = -1.0;
     solve_coulomb(w, mu, wfn, wft, rn, rt);
     const std::string why = violation(b, mu, wfn, wft, rn, rt, 1e-10);
@@ -143,7 +143,7 @@ TEST(LocalCoulomb, SingleAxisMobilityAgainstFixedBody) {
     const double v = -(0.01 + 3.0 * u(rng));  // approaching
     const double mu = 1.5 * u(rng);
     const Delassus w = make_delassus(blk.nn, blk.nt, blk.tt);
-    ASSERT_FALSE(w.invertible) << i;
+    ASSERT_FALSE(w.trusts_sticking()) << i;
     double rn = -1.0, rt = -1.0;
     solve_coulomb(w, mu, v * a, v * b, rn, rt);
     const std::string why = violation(blk, mu, v * a, v * b, rn, rt, 1e-10);
@@ -167,7 +167,8 @@ TEST(LocalCoulomb, NonInvertibleSpdBlockWithOnlyAStickingSolution) {
   const Block b = spd(l1, l2, phi);
   const double mu = 1.0, wfn = -0.5, wft = 0.2;
   const Delassus w = make_delassus(b.nn, b.nt, b.tt);
-  ASSERT_FALSE(w.invertible);
+  ASSERT_FALSE(w.trusts_sticking());
+  ASSERT_LT(w.inv_det, 0.0);  // positive definite: its sticking solution is tried last
   // The exact sticking solution, from the eigen-decomposition: r = -sum_k (e_k . wf) / l_k e_k.
   const double c = std::cos(phi), s = std::sin(phi);
   const double p1 = c * wfn + s * wft, p2 = -s * wfn + c * wft;
@@ -197,10 +198,12 @@ TEST(LocalCoulomb, StickingCaseIsMinusInverseTimesFreeVelocity) {
   // W = [[2, 0.5], [0.5, 1]], wf = (-1, 0.1): W^-1 = [[1, -0.5], [-0.5, 2]] / 1.75, so
   // r = -W^-1 wf = (0.6, -0.4), inside the cone for mu = 1 (0.4 < 0.6).
   const Delassus w = make_delassus(2.0, 0.5, 1.0);
-  ASSERT_TRUE(w.invertible);
-  EXPECT_NEAR(w.inv_nn, 1.0 / 1.75, 1e-15);
-  EXPECT_NEAR(w.inv_nt, -0.5 / 1.75, 1e-15);
-  EXPECT_NEAR(w.inv_tt, 2.0 / 1.75, 1e-15);
+  ASSERT_TRUE(w.trusts_sticking());
+  EXPECT_NEAR(w.inv_det, 1.0 / 1.75, 1e-15);
+  double sn = 0.0, st = 0.0;
+  w.sticking(-1.0, 0.1, sn, st);
+  EXPECT_NEAR(sn, 0.6, 1e-15);
+  EXPECT_NEAR(st, -0.4, 1e-15);
   double rn = 0.0, rt = 0.0;
   solve_coulomb(w, 1.0, -1.0, 0.1, rn, rt);
   EXPECT_NEAR(rn, 0.6, 1e-15);
@@ -254,7 +257,8 @@ TEST(LocalCoulomb, RankOneBlockSlides) {
   // free axis is y, against a fixed body): W = [[1, 0], [0, 0]]. No sticking solution; the
   // sliding branch gives rn = -wfn / Wnn and rt = -mu rn sign(wft).
   const Delassus w = make_delassus(1.0, 0.0, 0.0);
-  EXPECT_FALSE(w.invertible);
+  EXPECT_FALSE(w.trusts_sticking());
+  EXPECT_EQ(w.inv_det, 0.0);
   double rn = 0.0, rt = 0.0;
   solve_coulomb(w, 0.5, -2.0, 1.0, rn, rt);
   EXPECT_NEAR(rn, 2.0, 1e-15);

@@ -96,7 +96,8 @@ TEST(Nlgs, AssembleDelassusMatchesHandComputation) {
   EXPECT_NEAR(r.w.nn, 1.78, 1e-15);
   EXPECT_NEAR(r.w.nt, -0.8, 1e-15);
   EXPECT_NEAR(r.w.tt, 1.0, 1e-15);
-  EXPECT_TRUE(r.w.invertible);
+  EXPECT_TRUE(r.w.trusts_sticking());
+  EXPECT_NEAR(r.w.inv_det, 1.0 / (1.78 - 0.64), 1e-14);
   // The same contact seen with the bodies swapped (normal reversed) has the same block.
   SolverRow s = make_row(1, 0, 0.0, -1.0, 0.8, -0.5, 0.0, 0.0, 0.5);
   assemble_delassus(bodies, s);
