@@ -26,8 +26,9 @@ namespace granular {
 //                made of huge impulses along the near-null space, which change no velocity but
 //                would show up as forces, so the sliding branches are tried first;
 //   inv_det = 0  singular: no sticking solution.
-// (A stored inverse, three entries and a flag, made the rows 152 bytes and each sweep 4-10 %
-// slower at 1 000 to 10 000 grains: docs/performance.md, "Engine".)
+// (A stored inverse, three entries and a flag, made the rows 152 bytes; per row pass at 10 000
+// grains the 128-byte rows cost 9-17 % less on two threads, within the noise on one:
+// docs/performance.md, "Engine".)
 struct Delassus {
   double nn, nt, tt;  // W
   double inv_det;     // +-1 / det W, or 0 (above)
@@ -41,10 +42,14 @@ struct Delassus {
   }
 };
 
+static_assert(sizeof(Delassus) == 32, "four doubles");
+
 inline Delassus make_delassus(double nn, double nt, double tt) {
   Delassus w{nn, nt, tt, 0.0};
   const double det = nn * tt - nt * nt;
-  if (det > 0.0) w.inv_det = det > 1e-12 * nn * tt ? 1.0 / det : -1.0 / det;
+  // A det so small that its reciprocal overflows (entries below 1e-148) is taken as singular.
+  if (det > 0.0 && std::isfinite(1.0 / det))
+    w.inv_det = det > 1e-12 * nn * tt ? 1.0 / det : -1.0 / det;
   return w;
 }
 

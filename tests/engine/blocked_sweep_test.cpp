@@ -1,9 +1,9 @@
 // The blocked schedule of the serial sweeps (engine/nlgs.hpp, Settings::sweep_block_rows) solves
-// the problem the unblocked sweeps solve: the same check passed, forces as close to a tight
-// reference, the same motion when converged tightly, deterministically, with the sweep cap
-// counted in row passes; a solve no larger than a block, and the partitioned solve on two
-// threads, are swept exactly as without blocks. The scene is small (about 600 contacts), with
-// blocks of 150 rows, so the blocks are really used.
+// the problem the unblocked sweeps solve: the same check passed, forces nearly as close to a
+// tight reference (within 3 times the unblocked error, over four tolerances), the same motion when
+// converged tightly, deterministically, with the sweep cap counted in row passes; a solve no larger
+// than a block, and the partitioned solve on two threads, are swept exactly as without blocks. The
+// scene is small (about 600 contacts), with blocks of 150 rows, so the blocks are really used.
 #include <gtest/gtest.h>
 
 #include <cmath>

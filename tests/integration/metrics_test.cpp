@@ -25,6 +25,25 @@ dashboard::PromText scrape(int port) {
   return dashboard::parse_prometheus_text(res->body);
 }
 
+// A call is counted when gRPC has finished with it (server/rpc_stats.cpp), which may be just
+// after its reply reached the client: the count is awaited, and then must be exactly `want`.
+void expect_calls_counted(int port, const std::string& method, double want) {
+  double seen = 0.0;
+  const bool reached = eventually(
+      [&] {
+        const dashboard::PromText t = scrape(port);
+        for (const dashboard::PromSample& s : t.samples)
+          if (s.name == "granular_rpc_calls_total" && s.labels.count("method") &&
+              s.labels.at("method") == method && s.labels.count("code") &&
+              s.labels.at("code") == "OK")
+            seen = s.value;
+        return seen >= want;
+      },
+      10s, 50ms);
+  EXPECT_TRUE(reached) << method << ": " << seen << " calls counted, " << want << " made";
+  EXPECT_EQ(seen, want) << method;
+}
+
 TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
   const fs::path port_file = dir() / "metrics-port";
   ServerOptions options;
@@ -44,9 +63,7 @@ TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
   EXPECT_EQ(queued.value("granular_runs", {{"state", "QUEUED"}}), 2);
   EXPECT_EQ(queued.value("granular_queue_depth"), 2);
   EXPECT_EQ(queued.value("granular_studies", {{"state", "QUEUED"}}), 1);
-  EXPECT_EQ(queued.value("granular_rpc_calls_total",
-                         {{"method", "/granular.v1.StudyService/SubmitStudy"}, {"code", "OK"}}),
-            1);
+  expect_calls_counted(port, "/granular.v1.StudyService/SubmitStudy", 1);
 
   start_worker("w1");
   // While it runs: a run in flight shows on the info gauge with its worker.
@@ -71,9 +88,7 @@ TEST_F(MetricsTest, TheCountsMatchTheStoreAndTheCallsMade) {
   EXPECT_EQ(done.value("granular_queue_depth"), 0);
   EXPECT_EQ(done.value("granular_workers_registered"), 1);
   EXPECT_EQ(done.value("granular_workers_connected"), 1);
-  EXPECT_EQ(done.value("granular_rpc_calls_total",
-                       {{"method", "/granular.v1.WorkerService/CompleteRun"}, {"code", "OK"}}),
-            2);
+  expect_calls_counted(port, "/granular.v1.WorkerService/CompleteRun", 2);
   const double claims = done.value("granular_rpc_duration_seconds_count",
                                    {{"method", "/granular.v1.WorkerService/ClaimRun"}});
   EXPECT_GE(claims, 2);

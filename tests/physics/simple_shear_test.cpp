@@ -114,13 +114,13 @@ const ShearedDisks& sheared_disks() {
 // fraction) are what `reached` reports. These checks measure the last 2 time units without
 // them: the forces the grains put on each wall (the top one is held by P per length; the bottom
 // one, fixed, takes what the sample transmits: there is no gravity) and the contact stress the
-// analysis library computes from frames. All are time means over every step: the contact
-// forces are spiky, and the means of 50 samples (every 20 steps, when the protocol samples its
-// criteria) were 0.96 to 1.11 P at the bottom over seeds 1 to 8, where the time means were
-// 0.93 to 1.02; the frames' sigma_yy sampled so was 0.96 to 1.15 of the loads, depending on
-// the rounding of the solve. Between the two walls, the momentum theorem holds exactly: the walls'
-// impulse on the free grains over the window is the change of their momentum (no other force acts
-// on them).
+// analysis library computes from frames. All are time means over every step, because the
+// contact forces are spiky: with the solve rounded as before the 128-byte solver rows, the means
+// of 50 samples (every 20 steps, when the protocol samples its criteria) were 0.96 to 1.11 P at
+// the bottom over seeds 1 to 8 where the time means were 0.99 to 1.02, and the sampled frames'
+// sigma_yy was 0.95 to 1.15 of the sampled bottom load over seeds 1 to 6. Between the two
+// walls, the momentum theorem holds exactly: the walls' impulse on the free grains over the
+// window is the change of their momentum (no other force acts on them).
 void compression_reaches_the_pressure() {
   const ShearedDisks& d = sheared_disks();
   const CompressionReport& c = d.run->compression();
@@ -150,11 +150,13 @@ void compression_reaches_the_pressure() {
   EXPECT_NEAR(top, 1.0, 0.03);
   // The bottom wall takes the top's load less the grains' mean inertial force (the impulse
   // above). The compression ends on its criteria, not at rest: a dense packing near jamming
-  // still rearranges in bursts, and over seeds 1 to 8 the two loads differed by 0.001 to
-  // 0.063 P, the largest in a window where the grains accelerated as a whole.
+  // still rearranges in bursts. With today's rounding, over seeds 1 to 8, the two loads
+  // differed by 0.001 to 0.063 P (bottom 0.927 to 1.020 P), the largest in a window where the
+  // grains accelerated as a whole, so the bottom load is held to the top's within 0.1 P (and
+  // so to P within 0.13), no longer to P within 0.03.
   EXPECT_NEAR(bottom, top, 0.1);
   // The sample's mean vertical stress against the mean of the loads that hold it: 0.1 to
-  // 1.2 % apart over those seeds.
+  // 1.2 % apart over those seeds (time means, today's rounding).
   EXPECT_NEAR(mean.syy / (0.5 * (top + bottom)), 1.0, 0.02);
   // The barostat on the period brings sigma_xx to P as well: close to isotropic.
   EXPECT_NEAR(mean.sxx / mean.syy, 1.0, 0.1);
