@@ -72,9 +72,12 @@ std::string render_results_table(const v1::GetResultsResponse& results) {
   bool named = false;
   for (const v1::RunResult& r : results.results()) {
     RunParams plain;  // what run_name makes of the run's case, S and seed alone
-    plain.shape_case = r.shape_case() == v1::Study::B        ? ShapeCase::B
-                       : r.shape_case() == v1::Study::CUSTOM ? ShapeCase::Custom
-                                                             : ShapeCase::A;
+    try {
+      plain.shape_case = shape_case_of(r.shape_case());
+    } catch (const StudyError&) {  // a case this client does not know: shown by name
+      named = true;
+      continue;
+    }
     plain.size_span = r.size_span();
     plain.seed = r.seed();
     named = named || r.name() != run_name(plain);

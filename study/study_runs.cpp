@@ -25,21 +25,6 @@ using granular::v1::Study;
 // The first line of the canonical text; a new format changes it (and every hash).
 constexpr std::string_view kFormat = "granular-run/2";  // 2: solver_method added
 
-ShapeCase shape_case_of(Study::ShapeCase c) {
-  switch (c) {
-    case Study::A:
-      return ShapeCase::A;
-    case Study::B:
-      return ShapeCase::B;
-    case Study::CUSTOM:
-      return ShapeCase::Custom;
-    default:
-      break;
-  }
-  throw StudyError("case",
-                   "case must be A, B or CUSTOM (got " + std::to_string(static_cast<int>(c)) + ")");
-}
-
 void append_double(std::string& out, double v) {
   if (v == 0.0) v = 0.0;  // -0 -> 0
   std::array<char, 64> buf{};
@@ -70,6 +55,21 @@ void line(std::string& out, std::string_view key, int v) {
 }
 
 }  // namespace
+
+ShapeCase shape_case_of(Study::ShapeCase c) {
+  switch (c) {
+    case Study::A:
+      return ShapeCase::A;
+    case Study::B:
+      return ShapeCase::B;
+    case Study::CUSTOM:
+      return ShapeCase::Custom;
+    default:
+      break;
+  }
+  throw StudyError("case",
+                   "case must be A, B or CUSTOM (got " + std::to_string(static_cast<int>(c)) + ")");
+}
 
 Study with_defaults(const Study& study) {
   const RunParams d{};

@@ -25,6 +25,10 @@ granular::v1::Study with_defaults(const granular::v1::Study& study);
 // S = 0 a case-B run is case A's (the same sample: protocol/sample.hpp), so it shares its hash.
 std::vector<RunParams> expand_runs(const granular::v1::Study& study);
 
+// The protocol's shape case of a study's case. Throws StudyError (field "case") for a value
+// that is not A, B or CUSTOM.
+ShapeCase shape_case_of(granular::v1::Study::ShapeCase c);
+
 // A run of a study with the name the server stores for it.
 struct StudyRun {
   RunParams params;

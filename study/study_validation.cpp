@@ -83,9 +83,7 @@ void require_representative(const granular::v1::Study& study, double lambda_min,
                             int particles) {
   using granular::v1::Study;
   RunParams p;
-  p.shape_case = study.case_() == Study::A   ? ShapeCase::A
-                 : study.case_() == Study::B ? ShapeCase::B
-                                             : ShapeCase::Custom;
+  p.shape_case = shape_case_of(study.case_());
   p.lambda_min = lambda_min;
   p.lambda_max = lambda_max;
   for (const auto& point : study.custom_lambda())
