@@ -47,3 +47,14 @@ target_compile_options(protocol_campaign PRIVATE ${GRANULAR_WARNINGS})
 add_executable(solver_variants solver_variants.cpp)
 target_link_libraries(solver_variants PRIVATE bench_support CLI11::CLI11)
 target_compile_options(solver_variants PRIVATE ${GRANULAR_WARNINGS})
+
+# Newton's method against the accelerated NLGS on the problems of recorded steps
+# (docs/performance.md, "Contact solve").
+add_executable(newton_probe newton_probe.cpp)
+target_link_libraries(newton_probe PRIVATE bench_support CLI11::CLI11 Eigen3::Eigen)
+target_compile_options(newton_probe PRIVATE ${GRANULAR_WARNINGS})
+
+# Where the error of a partly converged solve sits (engine/hot_rows.hpp).
+add_executable(error_modes error_modes.cpp)
+target_link_libraries(error_modes PRIVATE bench_support CLI11::CLI11 Eigen3::Eigen)
+target_compile_options(error_modes PRIVATE ${GRANULAR_WARNINGS})

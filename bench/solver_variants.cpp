@@ -17,6 +17,17 @@
 //
 //   ./build/bench/solver_variants --grains 4000 --steps 300 --order random --no-reference
 //
+// --same-problems K takes another way round the trajectories: the packing is stepped K times
+// with the study's solve, and the problem each step solved (World::capture_solve_input: the
+// free velocities with the warm start applied, and the rows) is solved again by every variant
+// from that same start, on one thread. The passes of two variants then differ by the solve
+// alone, where in the default mode each variant's steps follow its own trajectory, which moves
+// a mean over 60 steps by 10-20 % (docs/performance.md, "Contact solve"). "force err" is then
+// the mean over the problems of the RMS impulse difference from a tight solve of the same
+// problem (the accelerated NLGS at tolerance / 1000) over the RMS impulse:
+//
+//   ./build/bench/solver_variants --grains 4000 --same-problems 40 --only "anderson 5"
+//
 // Same problem, same answer: the uncounted first step starts every variant from the same state
 // with the same contacts, so its contact forces are compared with a reference solve of that
 // step (NLGS at the tolerance / 1000): "force err" is the root-mean-square of the force
@@ -36,7 +47,10 @@
 #include <cmath>
 #include <random>
 
+#include <chrono>
+
 #include "bench/dense_packing.hpp"
+#include "engine/nlgs_anderson.hpp"
 #include "geometry/shape.hpp"
 
 using namespace granular;
@@ -49,6 +63,7 @@ struct Variant {
   int anderson = 0;    // memory; 0: plain NLGS
   int block = -1;      // Settings::sweep_block_rows; -1: --block-rows
   double omega = 1.0;  // Settings::relaxation
+  double hot = 0.0;    // Settings::hot_row_fraction
 };
 
 // The packing rebuilt with its grains numbered in another order (the walls stay first and
@@ -148,6 +163,97 @@ BoxScene renumbered(const BoxScene& from, const std::string& order) {
   return out;
 }
 
+// The variant's settings on top of the scene's.
+Settings variant_settings(Settings s, const Variant& v, double tol, int block_rows) {
+  s.tolerance = tol;
+  s.warm_start_scale = v.warm;
+  s.relaxation = v.omega;
+  s.hot_row_fraction = v.hot;
+  s.solver = v.anderson > 0 ? ContactSolver::Anderson : ContactSolver::Nlgs;
+  s.anderson_memory = std::max(1, v.anderson);
+  // The cached packing may be a snapshot older than the blocked schedule (loaded unblocked).
+  s.sweep_block_rows = v.block >= 0 ? v.block : block_rows;
+  return s;
+}
+
+// RMS of the impulse differences over the RMS reference impulse.
+double impulse_error(const World::SolveInput& got, const World::SolveInput& ref) {
+  double d2 = 0.0, f2 = 0.0;
+  for (std::size_t k = 0; k < ref.rows.size(); ++k) {
+    const double dn = got.rows[k].rn - ref.rows[k].rn, dt = got.rows[k].rt - ref.rows[k].rt;
+    d2 += dn * dn + dt * dt;
+    f2 += ref.rows[k].rn * ref.rows[k].rn + ref.rows[k].rt * ref.rows[k].rt;
+  }
+  return f2 > 0.0 ? std::sqrt(d2 / f2) : 0.0;
+}
+
+// --same-problems: every variant solves the problems of the same recorded steps.
+void same_problems(const BoxScene& prepared, const std::vector<Variant>& variants,
+                   const std::vector<std::string>& only, int problems, double tol, int block_rows,
+                   bool each, bool with_reference) {
+  BoxScene driver = prepared;
+  Settings study = driver.world.settings();
+  study.tolerance = tol;
+  study.solver = ContactSolver::Anderson;
+  study.sweep_block_rows = block_rows;
+  driver.world.set_settings(study);
+  driver.world.step();  // the first step after a change of settings is not recorded
+  std::vector<World::SolveInput> recorded(static_cast<std::size_t>(problems));
+  std::vector<World::SolveInput> reference;
+  for (World::SolveInput& in : recorded) {
+    driver.world.capture_solve_input(&in);
+    driver.world.step();
+  }
+  driver.world.capture_solve_input(nullptr);
+  Settings tight = study;
+  tight.tolerance = tol / 1000.0;
+  tight.max_iterations = 1000000;
+  if (with_reference)
+    for (const World::SolveInput& in : recorded) {
+      reference.push_back(in);
+      solve_nlgs_anderson(reference.back().bodies, reference.back().rows, tight);
+    }
+  std::printf("%d recorded steps, %zu to %zu rows\n", problems, recorded.front().rows.size(),
+              recorded.back().rows.size());
+  std::printf("%-30s %12s %12s %12s %10s %8s %10s\n", "variant", "passes mean", "passes med",
+              "passes sum", "s / solve", "capped", "force err");
+  for (const Variant& v : variants) {
+    if (!only.empty() && std::none_of(only.begin(), only.end(), [&](const std::string& o) {
+          return v.name.find(o) != std::string::npos;
+        }))
+      continue;
+    if (v.warm != 1.0) {
+      std::printf("%-30s (a recorded problem carries the study's warm start; skipped)\n",
+                  v.name.c_str());
+      continue;
+    }
+    const Settings s = variant_settings(study, v, tol, block_rows);
+    std::vector<int> passes;
+    double seconds = 0.0, err = 0.0;
+    int capped = 0;
+    for (std::size_t k = 0; k < recorded.size(); ++k) {
+      World::SolveInput in = recorded[k];
+      const auto t0 = std::chrono::steady_clock::now();
+      const NlgsResult r = s.solver == ContactSolver::Anderson
+                               ? solve_nlgs_anderson(in.bodies, in.rows, s)
+                               : solve_nlgs(in.bodies, in.rows, s);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      passes.push_back(r.iterations);
+      capped += r.converged ? 0 : 1;
+      err += with_reference ? impulse_error(in, reference[k]) : std::nan("");
+      if (each) std::printf("  problem %zu: %d passes\n", k, r.iterations);
+    }
+    long sum = 0;
+    for (int x : passes)
+      sum += x;
+    std::nth_element(passes.begin(), passes.begin() + problems / 2, passes.end());
+    std::printf("%-30s %12.0f %12d %12ld %10.4f %8d %10.2e\n", v.name.c_str(),
+                double(sum) / problems, passes[std::size_t(problems / 2)], sum, seconds / problems,
+                capped, err / problems);
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -187,6 +293,11 @@ int main(int argc, char** argv) {
                  "Rebuild the packing with its grains numbered in this order first: built (as "
                  "prepared), random, x, y, bands<sizes> (bands that many mean sizes high, by x "
                  "within; bands alone: 4) or hilbert");
+  int problems = 0;
+  app.add_option("--same-problems", problems,
+                 "Record the problems of this many steps of the study's solve and solve each "
+                 "with every variant from the same start (one thread)")
+      ->check(CLI::Range(1, 100000));
   CLI11_PARSE(app, argc, argv);
 
   const BoxScene& cached = bench::dense_sheared_packing({grains, 0.5, lambda_max});
@@ -198,6 +309,8 @@ int main(int argc, char** argv) {
       {"anderson 3, warm 1", 1.0, 3},
       {"anderson 5, warm 1", 1.0, 5},
       {"anderson 5 unblocked, warm 1", 1.0, 5, 0},
+      {"anderson 5, blocks 2000", 1.0, 5, 2000},
+      {"anderson 5, blocks 8000", 1.0, 5, 8000},
       {"anderson 8, warm 1", 1.0, 8},
       {"anderson 10, warm 1", 1.0, 10},
       {"anderson 5, warm 0.9", 0.9, 5},
@@ -206,7 +319,22 @@ int main(int argc, char** argv) {
       {"anderson 5, omega 0.8", 1.0, 5, -1, 0.8},
       {"anderson 5, omega 1.2", 1.0, 5, -1, 1.2},
       {"anderson 5, omega 1.4", 1.0, 5, -1, 1.4},
+      {"anderson 5, hot 0.02", 1.0, 5, -1, 1.0, 0.02},
+      {"anderson 5, hot 0.05", 1.0, 5, -1, 1.0, 0.05},
+      {"anderson 5, hot 0.1", 1.0, 5, -1, 1.0, 0.1},
+      {"anderson 5 unblocked, hot 0.02", 1.0, 5, 0, 1.0, 0.02},
+      {"anderson 5 unblocked, hot 0.05", 1.0, 5, 0, 1.0, 0.05},
+      {"anderson 5 unblocked, hot 0.1", 1.0, 5, 0, 1.0, 0.1},
+      {"anderson 3 unblocked, hot 0.05", 1.0, 3, 0, 1.0, 0.05},
+      {"anderson 3, hot 0.05", 1.0, 3, -1, 1.0, 0.05},
   };
+  if (problems > 0) {
+    if (thread_counts != std::vector<int>{1})
+      throw std::invalid_argument("--same-problems solves on one thread; --threads must be 1");
+    std::printf("%d grains, lambda up to %g, tolerance %g\n", grains, lambda_max, tol);
+    same_problems(prepared, variants, only, problems, tol, block_rows, each, !no_reference);
+    return 0;
+  }
   std::printf("%d grains, lambda up to %g, tolerance %g, %d steps per variant\n", grains,
               lambda_max, tol, steps);
   // The reference forces of the first step.
@@ -251,15 +379,7 @@ int main(int argc, char** argv) {
       BoxScene scene = prepared;
       World& w = scene.world;
       w.set_threads(threads);
-      Settings s = w.settings();
-      s.tolerance = tol;
-      s.warm_start_scale = v.warm;
-      s.relaxation = v.omega;
-      s.solver = v.anderson > 0 ? ContactSolver::Anderson : ContactSolver::Nlgs;
-      s.anderson_memory = std::max(1, v.anderson);
-      // The cached packing may be a snapshot older than the blocked schedule (loaded unblocked).
-      s.sweep_block_rows = v.block >= 0 ? v.block : block_rows;
-      w.set_settings(s);
+      w.set_settings(variant_settings(w.settings(), v, tol, block_rows));
       w.step();
       std::vector<ContactRecord> first;
       w.contact_records(first);

@@ -5,6 +5,7 @@ add_library(granular_engine STATIC
   box_scene.cpp
   broad_phase.cpp
   contact_set.cpp
+  hot_rows.cpp
   narrow_phase.cpp
   neighbour_list.cpp
   nlgs.cpp

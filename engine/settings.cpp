@@ -69,6 +69,8 @@ void Settings::validate() const {
     refuse("anderson_memory", anderson_memory, "must be in [1, 50]");
   if (sweep_block_rows < 0)
     refuse("sweep_block_rows", sweep_block_rows, "must be >= 0 (0 sweeps every row in turn)");
+  if (!(hot_row_fraction >= 0.0 && hot_row_fraction <= 1.0))
+    refuse("hot_row_fraction", hot_row_fraction, "must be in [0, 1] (0 leaves hot rows out)");
   if (!std::isfinite(gravity.x())) refuse("gravity.x", gravity.x(), "must be finite");
   if (!std::isfinite(gravity.y())) refuse("gravity.y", gravity.y(), "must be finite");
   if (!(alert_distance > 0.0) || !std::isfinite(alert_distance))

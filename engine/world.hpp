@@ -85,6 +85,14 @@ class World {
   // Benchmarks only: run the general shape dispatch even in a disks-only scene, to measure
   // what the disks-only shortcut saves.
   void force_general_shape_paths(bool on) { force_general_ = on; }
+  // Benchmarks only: while set, each step copies the input of its contact solve (the bodies
+  // with their free velocities and the warm start applied, and the rows) into *to, so other
+  // solvers can be tried on exactly the problem a step solved. Null stops it.
+  struct SolveInput {
+    std::vector<SolverBody> bodies;
+    std::vector<SolverRow> rows;
+  };
+  void capture_solve_input(SolveInput* to) { capture_ = to; }
 
   // --- stepping -----------------------------------------------------------------------------
   StepReport step();
@@ -152,6 +160,7 @@ class World {
   bool has_rcr_ = false;
   bool topology_changed_ = true;
   bool force_general_ = false;
+  SolveInput* capture_ = nullptr;
 };
 
 }  // namespace granular

@@ -21,7 +21,8 @@ constexpr char kMagic[8] = {'G', 'R', 'N', 'W', 'O', 'R', 'L', 'D'};
 // 4: the step report's unbalanced forces (3 and 2 are still read, with them at 0).
 // 5: the blocked sweep's rows per block after the Anderson memory (4 and older are read with
 // 0, the schedule they were made with, so a loaded world goes on as it began).
-constexpr std::uint32_t kVersion = 5;
+// 6: the hot-row fraction after the rows per block (5 and older are read with 0).
+constexpr std::uint32_t kVersion = 6;
 
 // Types written as their bytes: trivially copyable ones, and Eigen's fixed 2-vector (two
 // doubles, whose copy constructor merely hides that).
@@ -150,6 +151,7 @@ void World::save(std::ostream& out) const {
   w.pod(settings_.solver);
   w.pod(settings_.anderson_memory);
   w.pod(settings_.sweep_block_rows);
+  w.pod(settings_.hot_row_fraction);
   const int n = settings_.friction.materials();
   w.pod(n);
   for (int a = 0; a < n; ++a)
@@ -189,6 +191,7 @@ World World::load(std::istream& in) {
   }
   s.sweep_block_rows = 0;
   if (version >= 5) r.pod(s.sweep_block_rows);
+  if (version >= 6) r.pod(s.hot_row_fraction);
   if (version >= 3) s.validate();
   int n = 0;
   r.pod(n);

@@ -1,0 +1,189 @@
+// The hot rows of the serial accelerated solve (engine/hot_rows.hpp): which rows are marked,
+// and that a solve with them solves the problem the solve without them does, deterministically.
+#include "engine/hot_rows.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/world.hpp"
+#include "tests/support/settled_packing.hpp"
+
+namespace granular {
+namespace {
+
+using nlgs_detail::HotRows;
+
+SolverRow row(std::uint32_t a, std::uint32_t b) {
+  SolverRow r{};
+  r.ba = a;
+  r.bb = b;
+  r.nx = 0.0;
+  r.ny = 1.0;
+  r.w = make_delassus(1.0, 0.0, 1.0);
+  r.mu = 0.4;
+  return r;
+}
+
+// Bodies 0..9 in a chain (row i joins i and i + 1), and body 10, a wall, under 70 rows of its
+// own to bodies 11..80.
+TEST(HotRows, MarksTheLargestChangesAndTheRowsSharingABodyWithThem) {
+  std::vector<SolverRow> rows;
+  for (std::uint32_t i = 0; i < 9; ++i)
+    rows.push_back(row(i, i + 1));
+  for (std::uint32_t i = 11; i < 81; ++i)
+    rows.push_back(row(10, i));
+  ASSERT_GT(70, nlgs_detail::kWallRows);
+  HotRows hot;
+  hot.reset(rows, 81);
+  hot.remember(rows);
+  // Changes: row 4 the largest, then the wall's row to body 40 (row 9 + 29 = 38), then
+  // small ones everywhere else.
+  for (SolverRow& r : rows)
+    r.rn = 1e-6;
+  rows[4].rn = 1.0;
+  rows[38].rt = 0.5;
+  // A fraction between 1 and 2 rows of the 79: the two largest changes pass the threshold
+  // (the one ranked at 1 - fraction), nothing smaller does.
+  hot.select(rows, 1.5 / double(rows.size()));
+  std::set<std::uint32_t> got(hot.marked().begin(), hot.marked().end());
+  // Row 4 joins bodies 4 and 5, which rows 3 and 5 touch; row 38 joins the wall (which does not
+  // pass the mark on) and body 40, which touches no other row.
+  EXPECT_EQ(got, (std::set<std::uint32_t>{3, 4, 5, 38}));
+  // Ascending, as the sweeps visit them.
+  EXPECT_TRUE(std::is_sorted(hot.marked().begin(), hot.marked().end()));
+
+  // No change at all marks nothing, whatever the fraction.
+  hot.remember(rows);
+  hot.select(rows, 1.0);
+  EXPECT_TRUE(hot.marked().empty());
+}
+
+TEST(HotRows, TheSweepsVisitOnlyTheMarkedRowsAndCountTheirVisits) {
+  // Two separate pairs of bodies; one disk-like body pressed down on a fixed one in each.
+  std::vector<SolverBody> bodies(4);
+  for (SolverBody& b : bodies)
+    b = {0.0, -1.0, 0.0, 1.0, 1.0, 1.0};
+  bodies[0].imx = bodies[0].imy = bodies[0].ii = 0.0;
+  bodies[2].imx = bodies[2].imy = bodies[2].ii = 0.0;
+  bodies[0].vy = bodies[2].vy = 0.0;
+  std::vector<SolverRow> rows{row(0, 1), row(2, 3)};
+  for (SolverRow& r : rows)
+    assemble_delassus(bodies, r);
+  HotRows hot;
+  hot.reset(rows, bodies.size());
+  hot.remember(rows);
+  rows[0].rt = 1e-3;  // a change on row 0 only
+  hot.select(rows, 0.5);
+  ASSERT_EQ(hot.marked().size(), 1u);
+  rows[0].rt = 0.0;
+  EXPECT_EQ(hot.sweep(bodies.data(), rows.data(), 1.0), 2u * nlgs_detail::kHotSweeps);
+  // Row 0 is solved (body 1 stops), row 1 untouched (body 3 still falls).
+  EXPECT_NEAR(bodies[1].vy, 0.0, 1e-15);
+  EXPECT_NEAR(rows[0].rn, 1.0, 1e-12);
+  EXPECT_EQ(bodies[3].vy, -1.0);
+  EXPECT_EQ(rows[1].rn, 0.0);
+}
+
+const std::string& settled() {
+  static const std::string bytes = testing::settled_packing(7, 1500);
+  return bytes;
+}
+
+World load(double hot, double tolerance, int cap = 100000,
+           ContactSolver solver = ContactSolver::Anderson) {
+  std::istringstream in(settled());
+  World w = World::load(in);
+  Settings s = w.settings();
+  s.solver = solver;
+  s.tolerance = tolerance;
+  s.max_iterations = cap;
+  s.hot_row_fraction = hot;
+  w.set_settings(s);
+  return w;
+}
+
+TEST(HotRows, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
+  World reference = load(0.0, 1e-9, 1000000, ContactSolver::Nlgs);
+  ASSERT_TRUE(reference.step().converged);
+  std::vector<ContactRecord> ref, nlgs_forces, hot_forces;
+  reference.contact_records(ref);
+  ASSERT_GT(ref.size(), 300u);
+  World nlgs = load(0.0, 1.666e-4, 100000, ContactSolver::Nlgs);
+  World hot = load(0.05, 1.666e-4);
+  const StepReport rn = nlgs.step();
+  const StepReport rh = hot.step();
+  ASSERT_TRUE(rn.converged);
+  ASSERT_TRUE(rh.converged);
+  EXPECT_LT(rh.residual, 1.666e-4);
+  nlgs.contact_records(nlgs_forces);
+  hot.contact_records(hot_forces);
+  const double en = testing::force_error(nlgs_forces, ref);
+  const double eh = testing::force_error(hot_forces, ref);
+  std::printf("passes: nlgs %d, hot rows %d; force error: nlgs %.3g, hot rows %.3g\n",
+              rn.iterations, rh.iterations, en, eh);
+  EXPECT_LT(eh, 2.0 * en + 1e-3);
+  for (const ContactRecord& c : hot_forces) {
+    EXPECT_GE(c.fn, 0.0);
+    EXPECT_LE(std::abs(c.ft), 0.4 * c.fn * (1.0 + 1e-12) + 1e-15);
+  }
+  // Tight, it reaches the reference's motion (the velocities are unique; the forces of a
+  // hyperstatic network are not).
+  World tight = load(0.05, 1e-9, 1000000);
+  ASSERT_TRUE(tight.step().converged);
+  EXPECT_LT(testing::velocity_error(tight, reference), 1e-6);
+}
+
+TEST(HotRows, ManyStepsConvergeDeterministicallyAndSnapshotsKeepTheFraction) {
+  World a = load(0.05, 1.666e-4, 10000);
+  World b = load(0.05, 1.666e-4, 10000);
+  const std::int64_t capped_before = a.stats().steps_not_converged;
+  for (int k = 0; k < 30; ++k) {
+    EXPECT_TRUE(a.step().converged) << "step " << k;
+    b.step();
+  }
+  EXPECT_EQ(a.stats().steps_not_converged, capped_before);
+  const BodyTable& ba = a.bodies();
+  const BodyTable& bb = b.bodies();
+  EXPECT_EQ(std::memcmp(ba.velocity.data(), bb.velocity.data(), sizeof(Vec2) * ba.size()), 0);
+  EXPECT_EQ(std::memcmp(ba.position.data(), bb.position.data(), sizeof(Vec2) * ba.size()), 0);
+  std::ostringstream out;
+  a.save(out);
+  std::istringstream in(out.str());
+  World c = World::load(in);
+  EXPECT_EQ(c.settings().hot_row_fraction, 0.05);
+  // The loaded world takes the step the saved one takes.
+  const StepReport ra = a.step(), rc = c.step();
+  EXPECT_EQ(ra.iterations, rc.iterations);
+  EXPECT_EQ(std::memcmp(a.bodies().velocity.data(), c.bodies().velocity.data(),
+                        sizeof(Vec2) * a.bodies().size()),
+            0);
+}
+
+TEST(HotRows, SettingsRefuseAFractionOutsideZeroToOne) {
+  Settings s;
+  for (const double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    s.hot_row_fraction = bad;
+    try {
+      s.validate();
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("hot_row_fraction"), std::string::npos) << e.what();
+    }
+  }
+  s.hot_row_fraction = 0.0;
+  EXPECT_NO_THROW(s.validate());
+  s.hot_row_fraction = 1.0;
+  EXPECT_NO_THROW(s.validate());
+}
+
+}  // namespace
+}  // namespace granular
