@@ -41,28 +41,30 @@ int main(int argc, char** argv) {
     }
     const std::vector<PairedDifference> diffs = paired_differences(runs);
     std::printf(
-        "| case | setting | samples | dq/p (+- 2 SE) | dnu (+- 2 SE) | s / run (reference) "
-        "| sweeps / step | certified |\n| --- | --- | ---: | ---: | ---: | ---: | ---: | "
-        "--- |\n");
+        "| case | setting | samples | ended early (reference) | dq/p (+- 2 SE) | dnu (+- 2 SE) "
+        "| s / run (reference) | sweeps / step | certified |\n| --- | --- | ---: | ---: | ---: | "
+        "---: | ---: | ---: | --- |\n");
     std::ofstream csv;
     if (!csv_path.empty()) {
       csv.open(csv_path);
-      csv << "case,setting,samples,dqp,dqp_se,dnu,dnu_se,wall_s,reference_wall_s,"
-             "sweeps_per_step,certified\n";
+      csv << "case,setting,samples,ended_early,reference_ended_early,dqp,dqp_se,dnu,dnu_se,"
+             "wall_s,reference_wall_s,sweeps_per_step,certified\n";
     }
     std::map<std::string, std::set<std::string>> certified_in;  // setting -> cases
     std::map<std::string, double> wall;                         // setting -> summed wall time
     std::set<std::string> cases;
     for (const PairedDifference& d : diffs) {
       const bool ok = d.certified(qp_bound, nu_bound);
-      std::printf("| %s | %s | %d | %+.4f +- %.4f | %+.5f +- %.5f | %.1f (%.1f) | %.0f | %s |\n",
-                  d.shape_case.c_str(), d.setting.c_str(), d.samples, d.dqp, 2.0 * d.dqp_se, d.dnu,
-                  2.0 * d.dnu_se, d.wall_s, d.reference_wall_s, d.sweeps_per_step,
-                  ok ? "yes" : "no");
+      std::printf(
+          "| %s | %s | %d | %d (%d) | %+.4f +- %.4f | %+.5f +- %.5f | %.1f (%.1f) | %.0f | %s |\n",
+          d.shape_case.c_str(), d.setting.c_str(), d.samples, d.ended_early,
+          d.reference_ended_early, d.dqp, 2.0 * d.dqp_se, d.dnu, 2.0 * d.dnu_se, d.wall_s,
+          d.reference_wall_s, d.sweeps_per_step, ok ? "yes" : "no");
       if (csv.is_open())
-        csv << d.shape_case << ",\"" << d.setting << "\"," << d.samples << ',' << d.dqp << ','
-            << d.dqp_se << ',' << d.dnu << ',' << d.dnu_se << ',' << d.wall_s << ','
-            << d.reference_wall_s << ',' << d.sweeps_per_step << ',' << (ok ? 1 : 0) << '\n';
+        csv << d.shape_case << ",\"" << d.setting << "\"," << d.samples << ',' << d.ended_early
+            << ',' << d.reference_ended_early << ',' << d.dqp << ',' << d.dqp_se << ',' << d.dnu
+            << ',' << d.dnu_se << ',' << d.wall_s << ',' << d.reference_wall_s << ','
+            << d.sweeps_per_step << ',' << (ok ? 1 : 0) << '\n';
       cases.insert(d.shape_case);
       wall[d.setting] += d.wall_s;
       if (ok) certified_in[d.setting].insert(d.shape_case);

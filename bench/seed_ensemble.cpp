@@ -26,6 +26,7 @@ enum Column {
   kSweeps,
   kQp = 12,
   kNu = 15,
+  kRows = 18,
   kMethod = 19
 };
 
@@ -78,6 +79,7 @@ std::vector<SeedRun> read_sweep_runs(const std::filesystem::path& file) {
       r.sweeps_per_step = std::stod(f[kSweeps]);
       r.qp = std::stod(f[kQp]);
       r.nu = std::stod(f[kNu]);
+      r.rows = std::stoi(f[kRows]);
       out.push_back(r);
     } catch (const std::exception& e) {
       throw std::runtime_error(file.string() + ":" + std::to_string(number) + ": " + e.what());
@@ -87,7 +89,7 @@ std::vector<SeedRun> read_sweep_runs(const std::filesystem::path& file) {
 }
 
 bool PairedDifference::certified(double qp_bound, double nu_bound) const {
-  return samples >= 2 && std::abs(dqp) + 2.0 * dqp_se <= qp_bound &&
+  return samples >= 2 && ended_early == 0 && std::abs(dqp) + 2.0 * dqp_se <= qp_bound &&
          std::abs(dnu) + 2.0 * dnu_se <= nu_bound;
 }
 
@@ -106,8 +108,16 @@ std::vector<PairedDifference> paired_differences(const std::vector<SeedRun>& run
                                   " has two runs of " + r.setting);
     }
   }
+  // The window a run of each scene holds when it reaches its target strain.
+  std::map<std::string, int> full_rows;
+  for (const SeedRun& r : runs)
+    full_rows[r.scene] = std::max(full_rows[r.scene], r.rows);
+  const auto complete = [&](const SeedRun& r) {
+    return double(r.rows) >= kCompleteWindowShare * double(full_rows[r.scene]);
+  };
   struct Acc {
     std::vector<double> dqp, dnu, wall, ref_wall, sweeps;
+    int ended_early = 0, reference_ended_early = 0;
   };
   std::map<std::pair<std::string, std::string>, Acc> by_setting;  // case, setting
   for (const auto& [key, run] : seen) {
@@ -115,6 +125,14 @@ std::vector<PairedDifference> paired_differences(const std::vector<SeedRun>& run
     const auto ref = reference.find({scene, shape_case});
     if (ref == reference.end()) continue;
     Acc& a = by_setting[{shape_case, setting}];
+    if (!complete(*ref->second)) {
+      ++a.reference_ended_early;
+      continue;
+    }
+    if (!complete(*run)) {
+      ++a.ended_early;
+      continue;
+    }
     a.dqp.push_back(run->qp - ref->second->qp);
     a.dnu.push_back(run->nu - ref->second->nu);
     a.wall.push_back(run->wall_s);
@@ -127,6 +145,8 @@ std::vector<PairedDifference> paired_differences(const std::vector<SeedRun>& run
     d.shape_case = key.first;
     d.setting = key.second;
     d.samples = static_cast<int>(a.dqp.size());
+    d.ended_early = a.ended_early;
+    d.reference_ended_early = a.reference_ended_early;
     const MeanSe q = mean_se(a.dqp), n = mean_se(a.dnu);
     d.dqp = q.mean, d.dqp_se = q.se, d.dnu = n.mean, d.dnu_se = n.se;
     d.wall_s = mean_se(a.wall).mean;

@@ -42,6 +42,39 @@ TEST(SeedEnsemble, PairedDifferencesByHand) {
   EXPECT_FALSE(d[0].certified(0.02, 0.001));  // 0.0010 + 2 x 0.00029 above 0.001
 }
 
+TEST(SeedEnsemble, RunsThatEndedBeforeTheirWindowsEndAreLeftOutAndCounted) {
+  // Full windows hold 300 rows (301 is as complete); a run health end leaves fewer.
+  const auto with_rows = [](SeedRun r, int rows) {
+    r.rows = rows;
+    return r;
+  };
+  const std::vector<SeedRun> runs = {
+      with_rows(run("s1", "ref", true, 0.40, 0.800, 100), 301),
+      with_rows(run("s1", "cheap", false, 0.41, 0.801, 10), 300),
+      with_rows(run("s2", "ref", true, 0.50, 0.810, 100), 300),
+      with_rows(run("s2", "cheap", false, 0.51, 0.811, 10), 300),
+      // s3: the reference flew apart at a third of the window: the sample is left out.
+      with_rows(run("s3", "ref", true, 0.90, 0.600, 30), 85),
+      with_rows(run("s3", "cheap", false, 0.45, 0.805, 10), 300),
+      // s4: the setting's run ended early: counted, and the setting is not certified.
+      with_rows(run("s4", "ref", true, 0.45, 0.805, 100), 300),
+      with_rows(run("s4", "cheap", false, 0.95, 0.600, 3), 120)};
+  const std::vector<PairedDifference> d = paired_differences(runs);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].samples, 2);
+  EXPECT_EQ(d[0].reference_ended_early, 1);
+  EXPECT_EQ(d[0].ended_early, 1);
+  EXPECT_NEAR(d[0].dqp, 0.010, 1e-12);  // s1 and s2 alone
+  EXPECT_NEAR(d[0].dnu, 0.001, 1e-12);
+  EXPECT_FALSE(d[0].certified(1.0, 1.0));
+  // Without s4's early end the same differences certify at these wide bounds.
+  std::vector<SeedRun> kept(runs.begin(), runs.end() - 1);
+  const std::vector<PairedDifference> e = paired_differences(kept);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].ended_early, 0);
+  EXPECT_TRUE(e[0].certified(1.0, 1.0));
+}
+
 TEST(SeedEnsemble, OneSampleCertifiesNothingAndDuplicatesAreRefused) {
   const std::vector<PairedDifference> one = paired_differences(
       {run("s1", "ref", true, 0.4, 0.8, 100), run("s1", "cheap", false, 0.4, 0.8, 10)});
@@ -75,6 +108,7 @@ TEST(SeedEnsemble, ReadsTheRunsOfTheSweep) {
   EXPECT_DOUBLE_EQ(runs[0].nu, 0.8123);
   EXPECT_DOUBLE_EQ(runs[0].wall_s, 95.5);
   EXPECT_DOUBLE_EQ(runs[0].sweeps_per_step, 812.5);
+  EXPECT_EQ(runs[0].rows, 60);
   EXPECT_EQ(runs[1].setting, "nlgs, dt 0.004, tol 0.001, cap 10000");  // before the method column
   {
     std::ofstream out(file, std::ios::app);
