@@ -10,8 +10,6 @@
 // the line gives the share of that energy carried by the grains of largest error (the top 1,
 // 5 and 20 %) and, for each cell width of --cells (in mean sizes), by the rigid motion of each
 // cell fitted to its grains' errors ("rigid") or its mean translation alone ("trans").
-#include <spdlog/spdlog.h>
-
 #include <CLI/CLI.hpp>
 #include <Eigen/Dense>
 #include <algorithm>
@@ -32,7 +30,9 @@ int main(int argc, char** argv) {
   std::vector<int> passes{20, 100, 300};
   std::vector<double> cells{4, 8, 16};
   bool anderson = false;
-  app.add_option("--grains", grains, "Grains of the packing")->capture_default_str();
+  app.add_option("--grains", grains, "Grains of the packing")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
   app.add_option("--problems", problems, "Steps whose problems are solved")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -86,6 +86,10 @@ int main(int argc, char** argv) {
         total += b.mass[i] * (ex[i] * ex[i] + ey[i] * ey[i]) + b.inertia[i] * ew[i] * ew[i];
       }
       std::printf("problem %d, %d passes: error energy %.3e |", p, k, total);
+      if (!(total > 0.0)) {
+        std::printf(" converged: no error left\n");
+        continue;
+      }
       {
         std::vector<double> e;
         for (BodyId i = 0; i < b.size(); ++i)

@@ -251,19 +251,30 @@ double cone_violation(const World::SolveInput& p) {
 int main(int argc, char** argv) {
   CLI::App app{"Newton's method against the accelerated NLGS on a step's contact problem"};
   int grains = 1000, steps = 5, skip = 0, max_newton = 50;
-  double lambda_max = 5.0, eps = 1e-8;
-  app.add_option("--grains", grains, "Grains of the packing")->capture_default_str();
-  app.add_option("--lambda-max", lambda_max, "Largest elongation (1: disks)")
+  double lambda_max = 5.0, eps = 1e-3;
+  app.add_option("--grains", grains, "Grains of the packing")
+      ->check(CLI::Range(10, 1000000))
       ->capture_default_str();
-  app.add_option("--steps", steps, "Steps whose problems are solved")->capture_default_str();
-  app.add_option("--skip", skip, "Steps taken first, not solved again")->capture_default_str();
-  app.add_option("--newton-cap", max_newton, "Newton iterations at most")->capture_default_str();
+  app.add_option("--lambda-max", lambda_max, "Largest elongation (1: disks)")
+      ->check(CLI::Range(1.0, 20.0))
+      ->capture_default_str();
+  app.add_option("--steps", steps, "Steps whose problems are solved")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--skip", skip, "Steps taken first, not solved again")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--newton-cap", max_newton, "Newton iterations at most")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--eps", eps, "Proximal term on the closed rows (relative to rho Wnn = 1)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   double finish_from = 0.0;
   app.add_option("--finish-from", finish_from,
                  "Start Newton from the accelerated NLGS stopped at this many times the "
                  "tolerance (0: from the warm start)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
@@ -278,9 +289,9 @@ int main(int argc, char** argv) {
   world.capture_solve_input(&input);
   std::printf("%d grains, lambda up to %g, tolerance %g, eps %g\n", grains, lambda_max, s.tolerance,
               eps);
-  std::printf("%5s %7s | %8s %9s %9s | %6s %5s %9s %9s %9s %9s %9s %9s | %9s\n", "step", "rows",
-              "AA pass", "AA s", "AA err", "newton", "cuts", "s", "factor s", "nnz K", "nnz LU",
-              "err", "residual", "cone viol");
+  std::printf("%5s %7s | %8s %9s %9s | %6s %4s %5s %9s %9s %9s %9s %9s %9s | %9s\n", "step", "rows",
+              "AA pass", "AA s", "AA err", "newton", "conv", "cuts", "s", "factor s", "nnz K",
+              "nnz LU", "err", "residual", "cone viol");
   for (int k = 0; k < steps; ++k) {
     world.step();  // the study's own step; its solve's input is in `input`
     World::SolveInput reference = input, accelerated = input, newton = input;
@@ -303,11 +314,10 @@ int main(int argc, char** argv) {
     nw.total_s += first_s;
     if (finish_from > 0.0) std::printf("      first %d passes, %.4f s\n", first_passes, first_s);
     std::printf(
-        "%5d %7zu | %8d %9.4f %9.2e | %6d %5d %9.4f %9.4f %9.0f %9.0f %9.2e %9.2e | %9.2e\n", k,
+        "%5d %7zu | %8d %9.4f %9.2e | %6d %4s %5d %9.4f %9.4f %9.0f %9.0f %9.2e %9.2e | %9.2e\n", k,
         input.rows.size(), aa.iterations, aa_s, impulse_error(accelerated, reference),
-        nw.iterations, nw.line_search_cuts, nw.total_s, nw.factor_s, nw.nnz_k, nw.nnz_lu,
-        impulse_error(newton, reference), nw.converged ? nw.residual : -nw.residual,
-        cone_violation(newton));
+        nw.iterations, nw.converged ? "yes" : "no", nw.line_search_cuts, nw.total_s, nw.factor_s,
+        nw.nnz_k, nw.nnz_lu, impulse_error(newton, reference), nw.residual, cone_violation(newton));
     std::fflush(stdout);
   }
   return 0;

@@ -2,7 +2,8 @@
 // few steps of a dense sheared packing with the given solver settings and extrapolated:
 //
 //   ./build/bench/paper_run_estimate --dt 2e-3 --tol 1.666e-4 --cap 10000 --threads 2
-//   ./build/bench/paper_run_estimate --method anderson     # one thread, whatever --threads says
+//   ./build/bench/paper_run_estimate --method anderson --threads 2
+//   ./build/bench/paper_run_estimate --method anderson --threads 1 --hot-rows 0.05 --block-rows 0
 //
 // The packing is the benchmarks' (bench/dense_packing.hpp: S = 0.5, elongation 1 to 5 growing
 // with size, mu 0.4, sheared at I = 1e-3), prepared once and cached. The shear rate is
@@ -45,7 +46,22 @@ int main(int argc, char** argv) {
   app.add_option("--method", method, "Contact solve: nlgs or anderson")
       ->check(CLI::IsMember({"nlgs", "anderson"}))
       ->capture_default_str();
+  double hot_rows = 0.0;
+  app.add_option("--hot-rows", hot_rows,
+                 "Settings::hot_row_fraction of the serial accelerated solve (engine/hot_rows.hpp; "
+                 "one thread only)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  int block_rows = Settings{}.sweep_block_rows;
+  app.add_option("--block-rows", block_rows,
+                 "Settings::sweep_block_rows (0: unblocked; engine/nlgs.hpp)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (hot_rows > 0.0 && (method != "anderson" || threads != 1)) {
+    spdlog::error("--hot-rows {} needs --method anderson on one thread (--threads 1)", hot_rows);
+    return 2;
+  }
 
   BoxScene scene = bench::dense_sheared_packing({grains});
   World& w = scene.world;
@@ -54,6 +70,8 @@ int main(int argc, char** argv) {
   s.tolerance = tol;
   s.max_iterations = cap;
   s.solver = method == "anderson" ? ContactSolver::Anderson : ContactSolver::Nlgs;
+  s.hot_row_fraction = hot_rows;
+  s.sweep_block_rows = block_rows;
   w.set_settings(s);
   w.set_threads(threads);
   w.step();  // the first step after a change of settings is not typical: not counted
@@ -67,10 +85,10 @@ int main(int argc, char** argv) {
   const double per_step = seconds / steps;
   const double total_steps = strain / (inertial * dt);
   std::printf(
-      "%d grains, %s, dt %.3g, tol %.3g, cap %d, %d thread(s): %.3f s/step, %.0f sweeps/step, "
-      "%.0f %% of the measured steps at the cap; %.3g steps to strain %.3g at I %.3g: %.1f h "
-      "(%.1f days)\n",
-      grains, method.c_str(), dt, tol, cap, threads, per_step, sweeps / steps,
+      "%d grains, %s, dt %.3g, tol %.3g, cap %d, hot rows %g, blocks of %d rows, %d thread(s): "
+      "%.3f s/step, %.0f sweeps/step, %.0f %% of the measured steps at the cap; %.3g steps to "
+      "strain %.3g at I %.3g: %.1f h (%.1f days)\n",
+      grains, method.c_str(), dt, tol, cap, hot_rows, block_rows, threads, per_step, sweeps / steps,
       100.0 * capped / steps, total_steps, strain, inertial, per_step * total_steps / 3600.0,
       per_step * total_steps / 86400.0);
   return 0;

@@ -17,14 +17,16 @@
 //
 //   ./build/bench/solver_variants --grains 4000 --steps 300 --order random --no-reference
 //
-// --same-problems K takes another way round the trajectories: the packing is stepped K times
-// with the study's solve, and the problem each step solved (World::capture_solve_input: the
+// --same-problems K takes another way round the trajectories: the packing is stepped K + 1
+// times with the study's solve (the first step is not kept), and the problem each later step
+// solved (World::capture_solve_input: the
 // free velocities with the warm start applied, and the rows) is solved again by every variant
 // from that same start, on one thread. The passes of two variants then differ by the solve
 // alone, where in the default mode each variant's steps follow its own trajectory, which moves
-// a mean over 60 steps by 10-20 % (docs/performance.md, "Contact solve"). "force err" is then
-// the mean over the problems of the RMS impulse difference from a tight solve of the same
-// problem (the accelerated NLGS at tolerance / 1000) over the RMS impulse:
+// a mean over 60 steps by 10-20 % (docs/performance.md, "Contact solve"). "impulse err" is
+// then the mean over the problems of the RMS impulse difference from a tight solve of the same
+// problem (the accelerated NLGS at tolerance / 1000) over the RMS impulse; --steps and
+// --reference-anderson do not apply:
 //
 //   ./build/bench/solver_variants --grains 4000 --same-problems 40 --only "anderson 5"
 //
@@ -211,12 +213,16 @@ void same_problems(const BoxScene& prepared, const std::vector<Variant>& variant
   if (with_reference)
     for (const World::SolveInput& in : recorded) {
       reference.push_back(in);
-      solve_nlgs_anderson(reference.back().bodies, reference.back().rows, tight);
+      const NlgsResult r =
+          solve_nlgs_anderson(reference.back().bodies, reference.back().rows, tight);
+      if (!r.converged)
+        spdlog::warn("the reference of problem {} stopped at its cap, residual {:.3g}",
+                     reference.size() - 1, r.residual);
     }
   std::printf("%d recorded steps, %zu to %zu rows\n", problems, recorded.front().rows.size(),
               recorded.back().rows.size());
-  std::printf("%-30s %12s %12s %12s %10s %8s %10s\n", "variant", "passes mean", "passes med",
-              "passes sum", "s / solve", "capped", "force err");
+  std::printf("%-30s %12s %12s %12s %10s %8s %11s\n", "variant", "passes mean", "passes med",
+              "passes sum", "s / solve", "capped", "impulse err");
   for (const Variant& v : variants) {
     if (!only.empty() && std::none_of(only.begin(), only.end(), [&](const std::string& o) {
           return v.name.find(o) != std::string::npos;
@@ -240,16 +246,17 @@ void same_problems(const BoxScene& prepared, const std::vector<Variant>& variant
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       passes.push_back(r.iterations);
       capped += r.converged ? 0 : 1;
-      err += with_reference ? impulse_error(in, reference[k]) : std::nan("");
+      if (with_reference) err += impulse_error(in, reference[k]);
       if (each) std::printf("  problem %zu: %d passes\n", k, r.iterations);
     }
     long sum = 0;
     for (int x : passes)
       sum += x;
     std::nth_element(passes.begin(), passes.begin() + problems / 2, passes.end());
-    std::printf("%-30s %12.0f %12d %12ld %10.4f %8d %10.2e\n", v.name.c_str(),
-                double(sum) / problems, passes[std::size_t(problems / 2)], sum, seconds / problems,
-                capped, err / problems);
+    char err_text[32] = "-";
+    if (with_reference) std::snprintf(err_text, sizeof err_text, "%.2e", err / problems);
+    std::printf("%-30s %12.0f %12d %12ld %10.4f %8d %11s\n", v.name.c_str(), double(sum) / problems,
+                passes[std::size_t(problems / 2)], sum, seconds / problems, capped, err_text);
     std::fflush(stdout);
   }
 }
@@ -263,7 +270,9 @@ int main(int argc, char** argv) {
   app.add_option("--grains", grains, "Grains of the packing")->capture_default_str();
   app.add_option("--lambda-max", lambda_max, "Largest elongation (1: disks)")
       ->capture_default_str();
-  app.add_option("--steps", steps, "Steps measured per variant")->capture_default_str();
+  app.add_option("--steps", steps, "Steps measured per variant")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--tol", tol, "NLGS tolerance")->capture_default_str();
   std::vector<std::string> only;
   bool each = false;
@@ -297,7 +306,7 @@ int main(int argc, char** argv) {
   app.add_option("--same-problems", problems,
                  "Record the problems of this many steps of the study's solve and solve each "
                  "with every variant from the same start (one thread)")
-      ->check(CLI::Range(1, 100000));
+      ->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
 
   const BoxScene& cached = bench::dense_sheared_packing({grains, 0.5, lambda_max});
@@ -329,8 +338,13 @@ int main(int argc, char** argv) {
       {"anderson 3, hot 0.05", 1.0, 3, -1, 1.0, 0.05},
   };
   if (problems > 0) {
-    if (thread_counts != std::vector<int>{1})
-      throw std::invalid_argument("--same-problems solves on one thread; --threads must be 1");
+    if (thread_counts != std::vector<int>{1}) {
+      std::string given;
+      for (const int t : thread_counts)
+        given += (given.empty() ? "" : ",") + std::to_string(t);
+      throw std::invalid_argument("--same-problems solves on one thread; --threads " + given +
+                                  " must be 1");
+    }
     std::printf("%d grains, lambda up to %g, tolerance %g\n", grains, lambda_max, tol);
     same_problems(prepared, variants, only, problems, tol, block_rows, each, !no_reference);
     return 0;
@@ -376,6 +390,11 @@ int main(int argc, char** argv) {
             return v.name.find(o) != std::string::npos;
           }))
         continue;
+      if (v.hot > 0.0 && threads > 1) {
+        std::printf("%-30s %8d (hot rows are the serial solve's; skipped)\n", v.name.c_str(),
+                    threads);
+        continue;
+      }
       BoxScene scene = prepared;
       World& w = scene.world;
       w.set_threads(threads);

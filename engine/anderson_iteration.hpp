@@ -16,9 +16,10 @@
 // The Team a member runs with provides:
 //   SolverBody* bodies();  SolverRow* rows();
 //   int sweep_pair();               // the map G: a forward and a backward sweep of every row
-//                                   // (nlgs.hpp's blocked ones, for a blocked solve); returns
-//                                   // the row passes it took
-//   int pair_passes();              // the row passes sweep_pair takes
+//                                   // (nlgs.hpp's blocked ones, for a blocked solve; with the
+//                                   // serial solve's hot rows, hot_rows.hpp, its sweeps over
+//                                   // them too); returns the row passes it took
+//   int pair_passes();              // the most row passes sweep_pair can take
 //   void sweep_pass(bool forward);  // one unblocked sweep (the last ones under the cap)
 //   void own_rows(F f);             // f(lo, hi) over this member's rows, no meeting
 //   void own_rows_by_group(F f);    // the same, group by group with the sweep's meetings, then
@@ -81,8 +82,9 @@ void mix(SolverBody* bodies, SolverRow* rows, std::size_t lo, std::size_t hi, Ve
 bool least_squares(const double* kept, int stored, int memory, double* rhs, double* work);
 
 // A stall: kStallChecks checks in a row without lowering the best residual of the step by the
-// factor kStallGain. Then kPlainSweeps row passes of plain symmetric sweeps (blocked ones for a
-// blocked solve: nlgs.hpp), and the acceleration starts
+// factor kStallGain. Then kPlainSweeps row passes of the map without mixing (plain symmetric
+// sweeps, blocked ones for a blocked solve: nlgs.hpp; with hot rows, their sweeps too), and
+// the acceleration starts
 // again from an empty history. Restarts alone do not rule out a cycle: on a 60-grain sheared
 // sample (tests/engine/data/anderson_cycle.snapshot) the iteration settled on a cycle of 80
 // sweeps, its residual between 1 600 and 29 000 times the tolerance, to the cap of 10 000

@@ -6,23 +6,29 @@
 
 namespace granular::nlgs_detail {
 
-void HotRows::reset(std::span<const SolverRow> rows, std::size_t bodies) {
-  const std::size_t n = rows.size();
-  start_.assign(bodies + 1, 0);
+void HotRows::reset(std::span<const SolverRow> rows, std::span<const SolverBody> bodies) {
+  const std::size_t n = rows.size(), nb = bodies.size();
+  start_.assign(nb + 1, 0);
   for (const SolverRow& r : rows)
     ++start_[r.ba + 1], ++start_[r.bb + 1];
-  for (std::size_t i = 0; i < bodies; ++i)
+  for (std::size_t i = 0; i < nb; ++i)
     start_[i + 1] += start_[i];
-  list_.resize(start_[bodies]);
-  order_.assign(start_.begin(), start_.end() - 1);  // the fill position of each body, for now
+  list_.resize(start_[nb]);
+  fill_.assign(start_.begin(), start_.end() - 1);
   for (std::size_t k = 0; k < n; ++k) {
-    list_[std::size_t(order_[rows[k].ba]++)] = std::uint32_t(k);
-    list_[std::size_t(order_[rows[k].bb]++)] = std::uint32_t(k);
+    list_[fill_[rows[k].ba]++] = std::uint32_t(k);
+    list_[fill_[rows[k].bb]++] = std::uint32_t(k);
+  }
+  spreads_.resize(nb);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const SolverBody& b = bodies[i];
+    const bool moves = b.imx != 0.0 || b.imy != 0.0 || b.ii != 0.0;
+    spreads_[i] = moves && start_[i + 1] - start_[i] <= std::uint32_t(kWallRows);
   }
   before_.resize(2 * n);
   change_.resize(n);
   row_mark_.resize(n);
-  body_mark_.resize(bodies);
+  body_mark_.resize(nb);
   hot_.clear();
 }
 
@@ -34,7 +40,8 @@ void HotRows::remember(std::span<const SolverRow> rows) {
 void HotRows::select(std::span<const SolverRow> rows, double fraction) {
   const std::size_t n = rows.size(), nb = body_mark_.size();
   hot_.clear();
-  if (n == 0) return;
+  if (n == 0 || !(fraction > 0.0)) return;
+  fraction = std::min(fraction, 1.0);
   for (std::size_t k = 0; k < n; ++k) {
     const double dn = rows[k].rn - before_[2 * k], dt = rows[k].rt - before_[2 * k + 1];
     change_[k] = rows[k].w.nn * dn * dn + rows[k].w.tt * dt * dt;
@@ -52,7 +59,7 @@ void HotRows::select(std::span<const SolverRow> rows, double fraction) {
   for (std::size_t k = 0; k < n; ++k)
     if (change_[k] > 0.0 && change_[k] >= threshold) row_mark_[k] = 1;
   for (std::size_t i = 0; i < nb; ++i) {
-    if (!body_mark_[i] || start_[i + 1] - start_[i] > std::uint32_t(kWallRows)) continue;
+    if (!body_mark_[i] || !spreads_[i]) continue;
     for (std::uint32_t j = start_[i]; j < start_[i + 1]; ++j)
       row_mark_[list_[j]] = 1;
   }

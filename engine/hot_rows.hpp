@@ -5,26 +5,30 @@
 // of the same step (bench/error_modes.cpp, 4 000-grain sheared packing, NLGS after 20 to 1 000
 // passes), the 1 % of grains with the largest velocity error carry 57-84 % of its energy and
 // the 5 % carry 87-98 %, while rigid motions of cells four mean sizes wide carry 45-70 % and of
-// cells sixteen wide 10-20 %: the slow error is local, not a smooth large-scale mode. A sweep
+// cells sixteen wide 3-19 %: the slow error is local, not a smooth large-scale mode. A sweep
 // of every row spends most of its visits on rows that have converged.
 //
 // What. On every kHotRefresh-th map of the accelerated iteration, the change of each row's
-// impulse over the map's symmetric pair is measured in velocity units (Wnn dn^2 + Wtt dt^2),
-// and the rows of the largest `fraction` of changes are marked, with every row that shares a
-// body with one of them (a body with more than kWallRows rows, a wall, does not pass the mark
-// on: it would mark the whole floor). Every map then adds kHotSweeps symmetric sweeps over the
-// marked rows, in ascending order forward and descending backward, after its pair. The visits
-// are NLGS visits (nlgs_kernel.hpp), so the map's fixed points are the NLGS ones and the same
-// convergence check applies; the marked set changes only on a selecting map, so between two
-// of them the map is one function of the impulses, as the acceleration needs.
+// impulse over the map's symmetric pair is weighed by the diagonal of its Delassus block
+// (Wnn dn^2 + Wtt dt^2, so that rows of light and heavy grains compare), and the rows of the
+// largest `fraction` of changes are marked, with every row that shares a body with one of them.
+// A body that cannot move (every axis imposed) passes no mark on, since it couples none of its
+// rows; nor does one with more than kWallRows rows (a wall free in y under a wide sample), which
+// would mark a whole layer for every grain near it. Every map then adds kHotSweeps symmetric
+// sweeps over the marked rows, in ascending order forward and descending backward, after its
+// pair. The visits are NLGS visits (nlgs_kernel.hpp), so the map's fixed points are the NLGS
+// ones and the same convergence check applies; the marked set changes only on a selecting map,
+// so between two of them the map is one function of the impulses. The acceleration's history
+// is kept across a selection (its differences then mix two maps for a few iterations; the
+// restart on a growing residual, anderson_iteration.hpp, catches a mix that does not help).
 //
 // Measured (bench/solver_variants.cpp --same-problems, one thread; docs/performance.md,
 // "Contact solve"): unblocked with a fraction of 0.05, a solve of the benchmarks' packings of
-// elongated grains took 0.67-0.75 of the default's time at 4 000 grains and 0.47-0.65 at
-// 10 000 (9.5-11.9 times below NLGS); within the noise at 1 000 grains; 2-3 times the
-// default's on 1 000 disks, which is why it is off by default. The values below were chosen
-// from fractions 0.01 to 0.1, 2 to 10 sweeps, and a selection on every map, every 5 to 30
-// maps or once a step (once a step: twice the passes; every map: the selection's own cost).
+// elongated grains took 0.56-0.75 of the default's time at 4 000 grains and 0.47-0.65 at
+// 10 000 (9.5-12.7 times below NLGS); within the noise at 1 000 grains; on 1 000 disks about
+// twice the default's time (three times its passes), which is why it is off by default. The values
+// below were chosen from fractions 0.01 to 0.1, 2 to 10 sweeps, and a selection on every map, every
+// 5 to 30 maps or once a step (once a step: twice the passes; every map: the selection's own cost).
 #pragma once
 
 #include <cstddef>
@@ -42,12 +46,14 @@ inline constexpr int kWallRows = 64;
 
 class HotRows {
  public:
-  // Prepares for a solve of `rows` over `bodies` bodies: which rows each body touches.
-  void reset(std::span<const SolverRow> rows, std::size_t bodies);
+  // Prepares for a solve of `rows` over `bodies`: which rows each body touches, and which
+  // bodies pass a mark on.
+  void reset(std::span<const SolverRow> rows, std::span<const SolverBody> bodies);
   // Before a selecting pair: the impulses it starts from.
   void remember(std::span<const SolverRow> rows);
   // After it: marks the rows whose change since remember() is among the largest `fraction`
-  // (and above zero), and the rows sharing a body other than a wall with one of them.
+  // (clamped to [0, 1]; above zero), and the rows sharing with one of them a body that passes
+  // marks on.
   void select(std::span<const SolverRow> rows, double fraction);
   // kHotSweeps symmetric sweeps over the marked rows; returns the row visits made.
   std::size_t sweep(SolverBody* bodies, SolverRow* rows, double omega) const;
@@ -56,8 +62,9 @@ class HotRows {
 
  private:
   std::vector<std::uint32_t> start_, list_;  // rows of body i: list_[start_[i] .. start_[i+1])
+  std::vector<std::uint32_t> fill_;
   std::vector<double> before_, change_, order_;
-  std::vector<std::uint8_t> row_mark_, body_mark_;
+  std::vector<std::uint8_t> row_mark_, body_mark_, spreads_;
   std::vector<std::uint32_t> hot_;
 };
 

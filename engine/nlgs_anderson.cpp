@@ -95,7 +95,7 @@ NlgsResult solve_nlgs_anderson(std::span<SolverBody> bodies, std::span<SolverRow
   vectors.resize(rows.size(), settings.anderson_memory);
   thread_local nlgs_detail::HotRows hot;
   const bool with_hot = settings.hot_row_fraction > 0.0;
-  if (with_hot) hot.reset(rows, bodies.size());
+  if (with_hot) hot.reset(rows, bodies);
   SerialTeam team(bodies, rows, settings, with_hot ? &hot : nullptr);
   return anderson_detail::iterate(team, vectors, settings);
 }

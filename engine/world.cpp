@@ -375,9 +375,9 @@ StepReport World::step() {
   // 5: contact impulses.
   build_rows();
   apply_impulses(solver_bodies_, rows_);
-  if (capture_) {
-    capture_->bodies = solver_bodies_;
-    capture_->rows = rows_;
+  if (capture_.to) {
+    capture_.to->bodies = solver_bodies_;
+    capture_.to->rows = rows_;
   }
   const NlgsResult nl = parallel_.solver ? solve_partitioned()
                         : settings_.solver == ContactSolver::Anderson

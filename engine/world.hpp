@@ -87,12 +87,13 @@ class World {
   void force_general_shape_paths(bool on) { force_general_ = on; }
   // Benchmarks only: while set, each step copies the input of its contact solve (the bodies
   // with their free velocities and the warm start applied, and the rows) into *to, so other
-  // solvers can be tried on exactly the problem a step solved. Null stops it.
+  // solvers can be tried on exactly the problem a step solved. Null stops it; a copy of the
+  // world does not capture.
   struct SolveInput {
     std::vector<SolverBody> bodies;
     std::vector<SolverRow> rows;
   };
-  void capture_solve_input(SolveInput* to) { capture_ = to; }
+  void capture_solve_input(SolveInput* to) { capture_.to = to; }
 
   // --- stepping -----------------------------------------------------------------------------
   StepReport step();
@@ -160,7 +161,16 @@ class World {
   bool has_rcr_ = false;
   bool topology_changed_ = true;
   bool force_general_ = false;
-  SolveInput* capture_ = nullptr;
+  struct CaptureSlot {
+    SolveInput* to = nullptr;
+    CaptureSlot() = default;
+    CaptureSlot(const CaptureSlot&) {}
+    CaptureSlot& operator=(const CaptureSlot&) {
+      to = nullptr;
+      return *this;
+    }
+  };
+  CaptureSlot capture_;
 };
 
 }  // namespace granular

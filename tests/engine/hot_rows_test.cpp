@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -33,8 +34,12 @@ SolverRow row(std::uint32_t a, std::uint32_t b) {
   return r;
 }
 
-// Bodies 0..9 in a chain (row i joins i and i + 1), and body 10, a wall, under 70 rows of its
-// own to bodies 11..80.
+std::vector<SolverBody> movable(std::size_t n) {
+  return std::vector<SolverBody>(n, SolverBody{0.0, 0.0, 0.0, 1.0, 1.0, 1.0});
+}
+
+// Bodies 0..9 in a chain (row i joins i and i + 1), and body 10, a wall free to move, under 70
+// rows of its own to bodies 11..80.
 TEST(HotRows, MarksTheLargestChangesAndTheRowsSharingABodyWithThem) {
   std::vector<SolverRow> rows;
   for (std::uint32_t i = 0; i < 9; ++i)
@@ -43,7 +48,8 @@ TEST(HotRows, MarksTheLargestChangesAndTheRowsSharingABodyWithThem) {
     rows.push_back(row(10, i));
   ASSERT_GT(70, nlgs_detail::kWallRows);
   HotRows hot;
-  hot.reset(rows, 81);
+  const std::vector<SolverBody> bodies = movable(81);
+  hot.reset(rows, bodies);
   hot.remember(rows);
   // Changes: row 4 the largest, then the wall's row to body 40 (row 9 + 29 = 38), then
   // small ones everywhere else.
@@ -61,10 +67,46 @@ TEST(HotRows, MarksTheLargestChangesAndTheRowsSharingABodyWithThem) {
   // Ascending, as the sweeps visit them.
   EXPECT_TRUE(std::is_sorted(hot.marked().begin(), hot.marked().end()));
 
+  // A fraction below one row of the 79 still marks the largest change, and only it.
+  hot.select(rows, 0.5 / double(rows.size()));
+  got = std::set<std::uint32_t>(hot.marked().begin(), hot.marked().end());
+  EXPECT_EQ(got, (std::set<std::uint32_t>{3, 4, 5}));
+  // Every row that changed, with a fraction of 1 (or more, clamped).
+  hot.select(rows, 2.0);
+  EXPECT_EQ(hot.marked().size(), rows.size());
+
   // No change at all marks nothing, whatever the fraction.
   hot.remember(rows);
   hot.select(rows, 1.0);
   EXPECT_TRUE(hot.marked().empty());
+}
+
+// Which bodies pass a mark on: one that can move with up to kWallRows rows, not one with more,
+// nor one that cannot move at all (a fixed wall).
+TEST(HotRows, AFixedBodyOrOneWithMoreThanAWallsRowsPassesNoMarkOn) {
+  const std::uint32_t k = nlgs_detail::kWallRows;
+  // Body 0 under k rows (to bodies 3..k+2), body 1 under k + 1 rows, body 2 fixed under 2 rows.
+  std::vector<SolverRow> rows;
+  for (std::uint32_t i = 0; i < k; ++i)
+    rows.push_back(row(0, 3 + i));
+  for (std::uint32_t i = 0; i <= k; ++i)
+    rows.push_back(row(1, 3 + k + i));
+  const std::size_t fixed_first = rows.size();
+  rows.push_back(row(2, 3 + 2 * k + 1));
+  rows.push_back(row(2, 3 + 2 * k + 2));
+  std::vector<SolverBody> bodies = movable(3 + 2 * k + 3);
+  bodies[2].imx = bodies[2].imy = bodies[2].ii = 0.0;
+  HotRows hot;
+  hot.reset(rows, bodies);
+  const auto marked_after_change_of = [&](std::size_t r) {
+    hot.remember(rows);
+    rows[r].rn += 1.0;
+    hot.select(rows, 0.5 / double(rows.size()));
+    return hot.marked().size();
+  };
+  EXPECT_EQ(marked_after_change_of(0), std::size_t(k));  // body 0's k rows, through body 0
+  EXPECT_EQ(marked_after_change_of(k), 1u);              // body 1 has k + 1 rows: itself only
+  EXPECT_EQ(marked_after_change_of(fixed_first), 1u);    // body 2 cannot move: itself only
 }
 
 TEST(HotRows, TheSweepsVisitOnlyTheMarkedRowsAndCountTheirVisits) {
@@ -79,7 +121,7 @@ TEST(HotRows, TheSweepsVisitOnlyTheMarkedRowsAndCountTheirVisits) {
   for (SolverRow& r : rows)
     assemble_delassus(bodies, r);
   HotRows hot;
-  hot.reset(rows, bodies.size());
+  hot.reset(rows, bodies);
   hot.remember(rows);
   rows[0].rt = 1e-3;  // a change on row 0 only
   hot.select(rows, 0.5);
@@ -142,6 +184,24 @@ TEST(HotRows, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
   EXPECT_LT(testing::velocity_error(tight, reference), 1e-6);
 }
 
+TEST(HotRows, TheSolveWithThemTakesOtherVisitsAndKeepsTheSweepCap) {
+  // Wired in: the same step with and without hot rows takes another count of passes and ends
+  // on other impulses.
+  World with = load(0.05, 1.666e-4), without = load(0.0, 1.666e-4);
+  const StepReport rw = with.step(), ro = without.step();
+  EXPECT_NE(rw.iterations, ro.iterations);
+  EXPECT_NE(std::memcmp(with.bodies().velocity.data(), without.bodies().velocity.data(),
+                        sizeof(Vec2) * with.bodies().size()),
+            0);
+  // A step that cannot converge stops exactly at the cap, whatever the map's passes.
+  for (const int cap : {13, 25, 37, 101}) {
+    World w = load(0.05, 1e-14, cap);
+    const StepReport r = w.step();
+    EXPECT_FALSE(r.converged) << cap;
+    EXPECT_EQ(r.iterations, cap);
+  }
+}
+
 TEST(HotRows, ManyStepsConvergeDeterministicallyAndSnapshotsKeepTheFraction) {
   World a = load(0.05, 1.666e-4, 10000);
   World b = load(0.05, 1.666e-4, 10000);
@@ -160,6 +220,12 @@ TEST(HotRows, ManyStepsConvergeDeterministicallyAndSnapshotsKeepTheFraction) {
   std::istringstream in(out.str());
   World c = World::load(in);
   EXPECT_EQ(c.settings().hot_row_fraction, 0.05);
+  // A snapshot written before the fraction existed loads without hot rows.
+  const std::string path =
+      std::string(GRANULAR_SOURCE_DIR) + "/tests/engine/data/anderson_cycle.snapshot";
+  std::ifstream old(path, std::ios::binary);
+  ASSERT_TRUE(old) << path;
+  EXPECT_EQ(World::load(old).settings().hot_row_fraction, 0.0);
   // The loaded world takes the step the saved one takes.
   const StepReport ra = a.step(), rc = c.step();
   EXPECT_EQ(ra.iterations, rc.iterations);
