@@ -34,10 +34,12 @@
 #include <vector>
 
 #include "bench/dense_packing.hpp"
+#include "bench/impulse_error.hpp"
 #include "engine/nlgs_anderson.hpp"
 #include "engine/nlgs_kernel.hpp"
 
 using namespace granular;
+using granular::bench::impulse_error;
 
 namespace {
 
@@ -223,17 +225,6 @@ NewtonResult solve_newton(World::SolveInput& p, const Settings& settings, int ma
   }
   res.total_s = seconds_since(t0);
   return res;
-}
-
-// RMS of the impulse differences over the RMS reference impulse.
-double impulse_error(const World::SolveInput& got, const World::SolveInput& ref) {
-  double d2 = 0.0, f2 = 0.0;
-  for (std::size_t k = 0; k < ref.rows.size(); ++k) {
-    const double dn = got.rows[k].rn - ref.rows[k].rn, dt = got.rows[k].rt - ref.rows[k].rt;
-    d2 += dn * dn + dt * dt;
-    f2 += ref.rows[k].rn * ref.rows[k].rn + ref.rows[k].rt * ref.rows[k].rt;
-  }
-  return f2 > 0.0 ? std::sqrt(d2 / f2) : 0.0;
 }
 
 // The largest violation of the cone, over the largest normal impulse.

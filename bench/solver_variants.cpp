@@ -52,10 +52,12 @@
 #include <chrono>
 
 #include "bench/dense_packing.hpp"
+#include "bench/impulse_error.hpp"
 #include "engine/nlgs_anderson.hpp"
 #include "geometry/shape.hpp"
 
 using namespace granular;
+using granular::bench::impulse_error;
 
 namespace {
 
@@ -176,17 +178,6 @@ Settings variant_settings(Settings s, const Variant& v, double tol, int block_ro
   // The cached packing may be a snapshot older than the blocked schedule (loaded unblocked).
   s.sweep_block_rows = v.block >= 0 ? v.block : block_rows;
   return s;
-}
-
-// RMS of the impulse differences over the RMS reference impulse.
-double impulse_error(const World::SolveInput& got, const World::SolveInput& ref) {
-  double d2 = 0.0, f2 = 0.0;
-  for (std::size_t k = 0; k < ref.rows.size(); ++k) {
-    const double dn = got.rows[k].rn - ref.rows[k].rn, dt = got.rows[k].rt - ref.rows[k].rt;
-    d2 += dn * dn + dt * dt;
-    f2 += ref.rows[k].rn * ref.rows[k].rn + ref.rows[k].rt * ref.rows[k].rt;
-  }
-  return f2 > 0.0 ? std::sqrt(d2 / f2) : 0.0;
 }
 
 // --same-problems: every variant solves the problems of the same recorded steps.

@@ -142,15 +142,7 @@ const std::string& settled() {
 
 World load(double hot, double tolerance, int cap = 100000,
            ContactSolver solver = ContactSolver::Anderson) {
-  std::istringstream in(settled());
-  World w = World::load(in);
-  Settings s = w.settings();
-  s.solver = solver;
-  s.tolerance = tolerance;
-  s.max_iterations = cap;
-  s.hot_row_fraction = hot;
-  w.set_settings(s);
-  return w;
+  return testing::load_settled(settled(), solver, tolerance, cap, hot);
 }
 
 TEST(HotRows, OneStepMatchesATightReferenceAsCloselyAsNlgs) {

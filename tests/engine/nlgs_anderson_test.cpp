@@ -28,14 +28,7 @@ const std::string& settled() {
 }
 
 World load(ContactSolver solver, double tolerance, int cap = 100000) {
-  std::istringstream in(settled());
-  World w = World::load(in);
-  Settings s = w.settings();
-  s.solver = solver;
-  s.tolerance = tolerance;
-  s.max_iterations = cap;
-  w.set_settings(s);
-  return w;
+  return testing::load_settled(settled(), solver, tolerance, cap);
 }
 
 using testing::force_error;
