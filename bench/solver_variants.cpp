@@ -252,9 +252,23 @@ void same_problems(const BoxScene& prepared, const std::vector<Variant>& variant
   }
 }
 
+int run(int argc, char** argv);
+
 }  // namespace
 
+// A refused option or scene ends the program with its message and status 2.
 int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "solver_variants: %s\n", e.what());
+    return 2;
+  }
+}
+
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"Sweeps per step of NLGS variants on one dense sheared packing"};
   int grains = 1000, steps = 20;
   double lambda_max = 5.0, tol = 1.666e-4;
@@ -415,3 +429,5 @@ int main(int argc, char** argv) {
     }
   return 0;
 }
+
+}  // namespace
