@@ -108,48 +108,46 @@ int main(int argc, char** argv) {
       for (double c : cells) {
         const double h = c * mean_d;
         // Per cell: rigid fit (V, Omega) about the cell's mass centre; and translation only.
-        struct Cell {
-          std::vector<BodyId> members;
-        };
-        std::map<std::pair<long, long>, Cell> grid;
+        // Cells are taken in the wrapped x, so a cell's grains are never split by the period.
+        std::map<std::pair<long, long>, std::vector<BodyId>> grid;
         for (BodyId i = 0; i < b.size(); ++i) {
           if (b.has_wall[i] || b.absorbed[i]) continue;
           double x = std::fmod(b.position[i].x() - w.settings().period_origin, w.period_length());
           if (x < 0) x += w.period_length();
-          grid[{long(x / h), long(std::floor(b.position[i].y() / h))}].members.push_back(i);
+          grid[{long(x / h), long(std::floor(b.position[i].y() / h))}].push_back(i);
         }
         double resid_rigid = 0.0, resid_trans = 0.0;
-        for (auto& [key, cell] : grid) {
+        std::vector<double> rx, ry;  // each member's arm from the cell's mass centre
+        for (const auto& [key, members] : grid) {
           double M = 0, X = 0, Y = 0;
-          for (BodyId i : cell.members) {
+          for (BodyId i : members) {
             M += b.mass[i];
             X += b.mass[i] * b.position[i].x();
             Y += b.mass[i] * b.position[i].y();
           }
           X /= M, Y /= M;
+          rx.clear(), ry.clear();
+          for (BodyId i : members)
+            rx.push_back(b.position[i].x() - X), ry.push_back(b.position[i].y() - Y);
           // Normal equations for (Vx, Vy, Om): v_i = V + Om perp(r_i), w_i = Om.
           Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
           Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
           double tx = 0, ty = 0;
-          for (BodyId i : cell.members) {
-            double rx = b.position[i].x() - X, ry = b.position[i].y() - Y;
-            if (rx > 0.5 * w.period_length()) rx -= w.period_length();
-            if (rx < -0.5 * w.period_length()) rx += w.period_length();
+          for (std::size_t j = 0; j < members.size(); ++j) {
+            const BodyId i = members[j];
             const double m = b.mass[i], I = b.inertia[i];
             // vx = Vx - Om ry, vy = Vy + Om rx
-            Eigen::Vector3d gx(1, 0, -ry), gy(0, 1, rx), gw(0, 0, 1);
+            const Eigen::Vector3d gx(1, 0, -ry[j]), gy(0, 1, rx[j]), gw(0, 0, 1);
             A += m * (gx * gx.transpose() + gy * gy.transpose()) + I * gw * gw.transpose();
             rhs += m * (gx * ex[i] + gy * ey[i]) + I * gw * ew[i];
             tx += m * ex[i], ty += m * ey[i];
           }
           const Eigen::Vector3d sol = A.ldlt().solve(rhs);
-          for (BodyId i : cell.members) {
-            double rx = b.position[i].x() - X, ry = b.position[i].y() - Y;
-            if (rx > 0.5 * w.period_length()) rx -= w.period_length();
-            if (rx < -0.5 * w.period_length()) rx += w.period_length();
+          for (std::size_t j = 0; j < members.size(); ++j) {
+            const BodyId i = members[j];
             const double m = b.mass[i], I = b.inertia[i];
-            const double dx = ex[i] - (sol[0] - sol[2] * ry), dy = ey[i] - (sol[1] + sol[2] * rx),
-                         dw = ew[i] - sol[2];
+            const double dx = ex[i] - (sol[0] - sol[2] * ry[j]),
+                         dy = ey[i] - (sol[1] + sol[2] * rx[j]), dw = ew[i] - sol[2];
             resid_rigid += m * (dx * dx + dy * dy) + I * dw * dw;
             const double ux = ex[i] - tx / M, uy = ey[i] - ty / M;
             resid_trans += m * (ux * ux + uy * uy) + I * ew[i] * ew[i];
