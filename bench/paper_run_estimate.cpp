@@ -48,8 +48,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   double hot_rows = 0.0;
   app.add_option("--hot-rows", hot_rows,
-                 "Settings::hot_row_fraction of the serial accelerated solve (engine/hot_rows.hpp; "
-                 "one thread only)")
+                 "Settings::hot_row_fraction of the accelerated solve (engine/hot_rows.hpp)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   int block_rows = Settings{}.sweep_block_rows;
@@ -58,8 +57,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  if (hot_rows > 0.0 && (method != "anderson" || threads != 1)) {
-    spdlog::error("--hot-rows {} needs --method anderson on one thread (--threads 1)", hot_rows);
+  if (hot_rows > 0.0 && method != "anderson") {
+    spdlog::error("--hot-rows {} needs --method anderson (NLGS has no hot rows)", hot_rows);
     return 2;
   }
 

@@ -21,7 +21,8 @@
 // times with the study's solve (the first step is not kept), and the problem each later step
 // solved (World::capture_solve_input: the
 // free velocities with the warm start applied, and the rows) is solved again by every variant
-// from that same start, on one thread. The passes of two variants then differ by the solve
+// from that same start, on one thread (or with --threads T, one count, by the partitioned solve
+// on T threads, nlgs_partitioned.hpp). The passes of two variants then differ by the solve
 // alone, where in the default mode each variant's steps follow its own trajectory, which moves
 // a mean over 60 steps by 10-20 % (docs/performance.md, "Contact solve"). "impulse err" is
 // then the mean over the problems of the RMS impulse difference from a tight solve of the same
@@ -50,6 +51,7 @@
 #include <random>
 
 #include <chrono>
+#include <memory>
 
 #include "bench/dense_packing.hpp"
 #include "bench/impulse_error.hpp"
@@ -183,7 +185,7 @@ Settings variant_settings(Settings s, const Variant& v, double tol, int block_ro
 // --same-problems: every variant solves the problems of the same recorded steps.
 void same_problems(const BoxScene& prepared, const std::vector<Variant>& variants,
                    const std::vector<std::string>& only, int problems, double tol, int block_rows,
-                   bool each, bool with_reference) {
+                   bool each, bool with_reference, int threads) {
   BoxScene driver = prepared;
   Settings study = driver.world.settings();
   study.tolerance = tol;
@@ -210,8 +212,10 @@ void same_problems(const BoxScene& prepared, const std::vector<Variant>& variant
         spdlog::warn("the reference of problem {} stopped at its cap, residual {:.3g}",
                      reference.size() - 1, r.residual);
     }
-  std::printf("%d recorded steps, %zu to %zu rows\n", problems, recorded.front().rows.size(),
-              recorded.back().rows.size());
+  std::printf("%d recorded steps, %zu to %zu rows, solved on %d thread(s)\n", problems,
+              recorded.front().rows.size(), recorded.back().rows.size(), threads);
+  std::unique_ptr<PartitionedNlgs> partitioned;
+  if (threads > 1) partitioned = std::make_unique<PartitionedNlgs>(threads);
   std::printf("%-30s %12s %12s %12s %10s %8s %11s\n", "variant", "passes mean", "passes med",
               "passes sum", "s / solve", "capped", "impulse err");
   for (const Variant& v : variants) {
@@ -231,9 +235,11 @@ void same_problems(const BoxScene& prepared, const std::vector<Variant>& variant
     for (std::size_t k = 0; k < recorded.size(); ++k) {
       World::SolveInput in = recorded[k];
       const auto t0 = std::chrono::steady_clock::now();
-      const NlgsResult r = s.solver == ContactSolver::Anderson
-                               ? solve_nlgs_anderson(in.bodies, in.rows, s)
-                               : solve_nlgs(in.bodies, in.rows, s);
+      const NlgsResult r =
+          partitioned ? partitioned->solve(in.bodies, in.rows, in.body_x, in.body_kind, in.row_x,
+                                           in.period_origin, in.period_length, s)
+          : s.solver == ContactSolver::Anderson ? solve_nlgs_anderson(in.bodies, in.rows, s)
+                                                : solve_nlgs(in.bodies, in.rows, s);
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       passes.push_back(r.iterations);
       capped += r.converged ? 0 : 1;
@@ -343,15 +349,16 @@ int run(int argc, char** argv) {
       {"anderson 3, hot 0.05", 1.0, 3, -1, 1.0, 0.05},
   };
   if (problems > 0) {
-    if (thread_counts != std::vector<int>{1}) {
+    if (thread_counts.size() != 1) {
       std::string given;
       for (const int t : thread_counts)
         given += (given.empty() ? "" : ",") + std::to_string(t);
-      throw std::invalid_argument("--same-problems solves on one thread; --threads " + given +
-                                  " must be 1");
+      throw std::invalid_argument("--same-problems solves on one thread count; --threads " + given +
+                                  " names " + std::to_string(thread_counts.size()));
     }
     std::printf("%d grains, lambda up to %g, tolerance %g\n", grains, lambda_max, tol);
-    same_problems(prepared, variants, only, problems, tol, block_rows, each, !no_reference);
+    same_problems(prepared, variants, only, problems, tol, block_rows, each, !no_reference,
+                  thread_counts.front());
     return 0;
   }
   std::printf("%d grains, lambda up to %g, tolerance %g, %d steps per variant\n", grains,
@@ -395,11 +402,6 @@ int run(int argc, char** argv) {
             return v.name.find(o) != std::string::npos;
           }))
         continue;
-      if (v.hot > 0.0 && threads > 1) {
-        std::printf("%-30s %8d (hot rows are the serial solve's; skipped)\n", v.name.c_str(),
-                    threads);
-        continue;
-      }
       BoxScene scene = prepared;
       World& w = scene.world;
       w.set_threads(threads);

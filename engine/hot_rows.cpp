@@ -51,6 +51,14 @@ void HotRows::select(std::span<const SolverRow> rows, double fraction) {
   const auto q = std::min(n - 1, static_cast<std::size_t>(double(n) * (1.0 - fraction)));
   std::nth_element(order_.begin(), order_.begin() + std::ptrdiff_t(q), order_.end());
   const double threshold = order_[q];
+  // Hot sweeps pay where the change is concentrated; where the largest rows carry less than
+  // kHotShare of it, the map goes without them until the next selection.
+  double total = 0.0, top = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    total += change_[k];
+    if (change_[k] >= threshold) top += change_[k];
+  }
+  if (!(top >= kHotShare * total) || !(total > 0.0)) return;
   std::fill(body_mark_.begin(), body_mark_.end(), std::uint8_t(0));
   for (std::size_t k = 0; k < n; ++k)
     if (change_[k] > 0.0 && change_[k] >= threshold)

@@ -1,5 +1,6 @@
-// The rows that still change: extra sweeps of the serial accelerated solve where the error is
-// (Settings::hot_row_fraction).
+// The rows that still change: extra sweeps of the accelerated solve where the error is
+// (Settings::hot_row_fraction). The serial solve (nlgs_anderson.cpp) takes one set over all its
+// rows; the partitioned one (nlgs_partitioned.cpp) one per thread over its strip's rows.
 //
 // Why. The error a partly converged solve leaves sits in a few grains. Against a tight solve
 // of the same step (bench/error_modes.cpp, 4 000-grain sheared packing, NLGS after 20 to 1 000
@@ -8,19 +9,28 @@
 // cells sixteen wide 3-19 %: the slow error is local, not a smooth large-scale mode. A sweep
 // of every row spends most of its visits on rows that have converged.
 //
-// What. On every kHotRefresh-th map of the accelerated iteration, the change of each row's
-// impulse over the map's symmetric pair is weighed by the diagonal of its Delassus block
-// (Wnn dn^2 + Wtt dt^2, so that rows of light and heavy grains compare), and the rows of the
-// largest `fraction` of changes are marked, with every row that shares a body with one of them.
-// A body that cannot move (every axis imposed) passes no mark on, since it couples none of its
-// rows; nor does one with more than kWallRows rows (a wall free in y under a wide sample), which
-// would mark a whole layer for every grain near it. Every map then adds kHotSweeps symmetric
-// sweeps over the marked rows, in ascending order forward and descending backward, after its
-// pair. The visits are NLGS visits (nlgs_kernel.hpp), so the map's fixed points are the NLGS
-// ones and the same convergence check applies; the marked set changes only on a selecting map,
-// so between two of them the map is one function of the impulses. The acceleration's history
-// is kept across a selection (its differences then mix two maps for a few iterations; the
-// restart on a growing residual, anderson_iteration.hpp, catches a mix that does not help).
+// What. From map kHotStart of the accelerated iteration on, on every kHotRefresh-th map, the
+// change of each row's impulse over the map's symmetric pair is weighed by the diagonal of its
+// Delassus block (Wnn dn^2 + Wtt dt^2, so that rows of light and heavy grains compare), and the
+// rows of the largest `fraction` of changes are marked, with every row that shares a body with
+// one of them. A body that cannot move (every axis imposed) passes no mark on, since it couples
+// none of its rows; nor does one with more than kWallRows rows (a wall free in y under a wide
+// sample), which would mark a whole layer for every grain near it. Every map then adds
+// kHotSweeps symmetric sweeps over the marked rows, in ascending order forward and descending
+// backward, after its pair. The visits are NLGS visits (nlgs_kernel.hpp), so the map's fixed
+// points are the NLGS ones and the same convergence check applies; the marked set changes only
+// on a selecting map, so between two of them the map is one function of the impulses. The
+// acceleration's history is kept across a selection (its differences then mix two maps for a
+// few iterations; the restart on a growing residual, anderson_iteration.hpp, catches a mix that
+// does not help).
+//
+// When. The sweeps pay where the change is concentrated in few rows, and cost where it is not.
+// On the benchmarks' packings of elongated grains the marked 5 % of rows carry 98-100 % of the
+// change on nine selections in ten; on 1 000 disks a median of 47 % (41 % to 98 %). So a
+// selection whose marked changes carry less than kHotShare of the whole marks nothing; and the
+// first selection waits for map kHotStart, since the first maps' changes are concentrated on
+// every packing (the warm start's errors at new and lost contacts) and a solve that converges
+// in a few dozen maps loses to the extra sweeps.
 //
 // Measured (bench/solver_variants.cpp --same-problems, one thread; docs/performance.md,
 // "Contact solve"): unblocked with a fraction of 0.05, a solve of the benchmarks' packings of
@@ -43,6 +53,17 @@ namespace granular::nlgs_detail {
 inline constexpr int kHotSweeps = 5;
 inline constexpr int kHotRefresh = 20;
 inline constexpr int kWallRows = 64;
+// The first selection is on map kHotStart: a solve that converges in fewer maps (most at 1 000
+// grains) runs as without hot rows.
+inline constexpr int kHotStart = 20;
+// A selection whose marked changes carry less than this share of the whole change marks
+// nothing: the map goes without hot sweeps until the next selection.
+inline constexpr double kHotShare = 0.99;
+
+// Whether map `map` (counted from 0 in a solve) selects.
+inline bool selects(int map) {
+  return map >= kHotStart && (map - kHotStart) % kHotRefresh == 0;
+}
 
 class HotRows {
  public:
@@ -53,7 +74,7 @@ class HotRows {
   void remember(std::span<const SolverRow> rows);
   // After it: marks the rows whose change since remember() is among the largest `fraction`
   // (clamped to [0, 1]; above zero), and the rows sharing with one of them a body that passes
-  // marks on.
+  // marks on; or none, where those largest changes carry less than kHotShare of the whole.
   void select(std::span<const SolverRow> rows, double fraction);
   // kHotSweeps symmetric sweeps over the marked rows; returns the row visits made.
   std::size_t sweep(SolverBody* bodies, SolverRow* rows, double omega) const;

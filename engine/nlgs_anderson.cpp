@@ -35,7 +35,7 @@ class SerialTeam {
     return (block_ > 0 ? 4 : 2) + (hot_ ? 2 * nlgs_detail::kHotSweeps : 0);
   }
   int sweep_pair() {
-    const bool select = hot_ && maps_ % nlgs_detail::kHotRefresh == 0;
+    const bool select = hot_ && nlgs_detail::selects(maps_);
     if (select) hot_->remember(rows_);
     const int passes = plain_pair();
     if (!hot_) return passes;

@@ -34,8 +34,8 @@
 // thousands of sweeps); memories 3, 8 and 10 (within noise of 5 at 4 000 grains). The warm
 // start at 0.9 instead of 1 changed the count by less than the step-to-step spread.
 //
-// Settings::hot_row_fraction > 0 adds sweeps over the rows that still change to the serial
-// map (hot_rows.hpp).
+// Settings::hot_row_fraction > 0 adds sweeps over the rows that still change to the map
+// (hot_rows.hpp; on several threads, within each thread's strip).
 //
 // Deterministic: serial in a fixed order here; on several threads (World::set_threads) the same
 // iteration runs over the partitioned sweep (nlgs_partitioned.hpp), deterministic for a given

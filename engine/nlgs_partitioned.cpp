@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/anderson_iteration.hpp"
+#include "engine/hot_rows.hpp"
 #include "engine/nlgs_kernel.hpp"
 
 namespace granular {
@@ -36,10 +37,12 @@ class Member {
     std::vector<nlgs_detail::CheckSums>& partial_checks;  // 2T: two sets, used alternately
     std::vector<double>& partial_sums;                    // 2T slots of kSumStride
     const Settings& settings;
+    nlgs_detail::HotRows* hot;  // T of them, one per member's strip; null without hot rows
   };
   static constexpr std::size_t kSumStride = 1 + 2 * anderson_detail::kMaxMemory;
 
-  Member(const Shared& s, int t) : s_(s), t_(t), T_(s.team.size()) {}
+  Member(const Shared& s, int t)
+      : s_(s), t_(t), T_(s.team.size()), hot_(s.hot ? s.hot + t : nullptr) {}
 
   SolverBody* bodies() { return s_.bodies; }
   SolverRow* rows() { return s_.rows; }
@@ -56,11 +59,32 @@ class Member {
       phase(Strip, false);
     }
   }
-  int pair_passes() const { return 2; }
+  // With hot rows (hot_rows.hpp) each member marks and sweeps its own strip's rows after the
+  // pair: they touch only the member's own bodies (and its copies of the fixed ones), and the
+  // backward sweep ends on the strip, so the hot sweeps need no meeting. Interface and rest rows
+  // are never hot. The passes count every member's hot visits, combined on the selecting map
+  // (the marked sets change only then), so every member takes the same decisions.
+  int pair_passes() const { return 2 + (hot_ ? 2 * nlgs_detail::kHotSweeps : 0); }
   int sweep_pair() {
+    if (!hot_) {
+      sweep_once(true);
+      sweep_once(false);
+      return 2;
+    }
+    const std::span<SolverRow> mine(s_.rows + begin(strip()), end(strip()) - begin(strip()));
+    const bool select = nlgs_detail::selects(maps_);
+    if (select) hot_->remember(mine);
     sweep_once(true);
     sweep_once(false);
-    return 2;
+    if (select) {
+      hot_->select(mine, s_.settings.hot_row_fraction);
+      double visits = 2.0 * nlgs_detail::kHotSweeps * double(hot_->marked().size());
+      sum(&visits, 1);
+      hot_passes_ = static_cast<int>(std::ceil(visits / double(s_.row_count)));
+    }
+    ++maps_;
+    hot_->sweep(s_.bodies, mine.data(), s_.settings.relaxation);
+    return 2 + hot_passes_;
   }
   void sweep_pass(bool forward) { sweep_once(forward); }
 
@@ -161,6 +185,8 @@ class Member {
 
   const Shared& s_;
   int t_, T_;
+  nlgs_detail::HotRows* hot_;  // this member's, null without hot rows
+  int maps_ = 0, hot_passes_ = 0;
   Phase last_ = None;
   std::uint64_t checks_ = 0, sums_ = 0;
 };
@@ -388,6 +414,15 @@ NlgsResult PartitionedNlgs::solve(std::span<SolverBody> bodies, std::span<Solver
   if (anderson) anderson_.resize(work_rows_.size(), settings.anderson_memory);
   partial_.resize(2 * std::size_t(T));
   partial_sums_.resize(2 * std::size_t(T) * Member::kSumStride);
+  const bool with_hot = anderson && settings.hot_row_fraction > 0.0;
+  if (with_hot) {
+    hot_.resize(std::size_t(T));
+    for (int t = 0; t < T; ++t) {
+      const std::size_t lo = group_start_[std::size_t(t)], hi = group_start_[std::size_t(t) + 1];
+      hot_[std::size_t(t)].reset(std::span<const SolverRow>(work_rows_.data() + lo, hi - lo),
+                                 work_bodies_);
+    }
+  }
   const Member::Shared shared{team_,
                               work_bodies_.data(),
                               work_rows_.data(),
@@ -397,7 +432,8 @@ NlgsResult PartitionedNlgs::solve(std::span<SolverBody> bodies, std::span<Solver
                               group_start_[rest + 1] > group_start_[rest],
                               partial_,
                               partial_sums_,
-                              settings};
+                              settings,
+                              with_hot ? hot_.data() : nullptr};
   team_.run([&](int t) {
     Member member(shared, t);
     const NlgsResult res =

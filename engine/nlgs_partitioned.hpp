@@ -19,6 +19,10 @@
 // accelerates is this symmetric sweep pair, its per-row passes are split like the sweep, and its
 // sums are combined in member order (anderson_iteration.hpp).
 //
+// With hot rows (Settings::hot_row_fraction, hot_rows.hpp) each thread marks and sweeps the
+// rows of its own strip that still change, after the map's pair and without a meeting; the
+// rows of the interfaces and the rest are never hot.
+//
 // The blocked schedule of the serial sweep (nlgs.hpp, Settings::sweep_block_rows) does not
 // apply here: each thread's strip is half the working set already, and blocking the strips was
 // no faster per sweep (10 000 grains on 2 threads: 5.26 against 5.23 ns of wall time per contact)
@@ -35,6 +39,7 @@
 #include <vector>
 
 #include "engine/anderson_iteration.hpp"
+#include "engine/hot_rows.hpp"
 #include "engine/nlgs.hpp"
 #include "engine/nlgs_kernel.hpp"
 #include "engine/thread_team.hpp"
@@ -96,8 +101,9 @@ class PartitionedNlgs {
   std::vector<SolverBody> work_bodies_;
   std::vector<SolverRow> work_rows_;
   std::vector<nlgs_detail::CheckSums> partial_;
-  std::vector<double> partial_sums_;   // the Anderson iteration's sums, per member
-  anderson_detail::Vectors anderson_;  // the Anderson iteration's vectors, in work_rows_ order
+  std::vector<double> partial_sums_;       // the Anderson iteration's sums, per member
+  anderson_detail::Vectors anderson_;      // the Anderson iteration's vectors, in work_rows_ order
+  std::vector<nlgs_detail::HotRows> hot_;  // per strip, with Settings::hot_row_fraction > 0
 };
 
 }  // namespace granular

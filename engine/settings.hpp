@@ -66,9 +66,9 @@ struct Settings {
   // backward before the next. 0 sweeps every row in turn. The partitioned solve on several
   // threads does not block (nlgs_partitioned.hpp says why).
   int sweep_block_rows = 4000;
-  // The serial accelerated solve's hot rows (hot_rows.hpp): each map adds sweeps over the rows
-  // whose impulses changed the most, this fraction of them and their neighbours. 0 leaves
-  // them out; NLGS and the partitioned solve on several threads do not use it.
+  // The accelerated solve's hot rows (hot_rows.hpp): each map adds sweeps over the rows whose
+  // impulses changed the most, this fraction of them and their neighbours (on several threads,
+  // of each thread's strip: nlgs_partitioned.hpp). 0 leaves them out; NLGS does not use it.
   double hot_row_fraction = 0.0;
 
   FrictionTable friction{0.4};

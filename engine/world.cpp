@@ -270,7 +270,7 @@ void World::set_threads(int threads) {
     parallel_.solver = std::make_unique<PartitionedNlgs>(threads);
 }
 
-NlgsResult World::solve_partitioned() {
+void World::fill_partition_inputs() {
   const std::size_t nb = bodies_.size(), nc = contacts_.size();
   body_x_.resize(nb);
   body_kind_.resize(nb);
@@ -282,6 +282,10 @@ NlgsResult World::solve_partitioned() {
   row_x_.resize(nc);
   for (std::size_t k = 0; k < nc; ++k)
     row_x_[k] = contacts_.point[k].x();
+}
+
+NlgsResult World::solve_partitioned() {
+  fill_partition_inputs();
   return parallel_.solver->solve(solver_bodies_, rows_, body_x_, body_kind_, row_x_,
                                  settings_.period_origin, period_.length, settings_);
 }
@@ -378,6 +382,12 @@ StepReport World::step() {
   if (capture_.to) {
     capture_.to->bodies = solver_bodies_;
     capture_.to->rows = rows_;
+    fill_partition_inputs();
+    capture_.to->body_x = body_x_;
+    capture_.to->body_kind = body_kind_;
+    capture_.to->row_x = row_x_;
+    capture_.to->period_origin = settings_.period_origin;
+    capture_.to->period_length = period_.length;
   }
   const NlgsResult nl = parallel_.solver ? solve_partitioned()
                         : settings_.solver == ContactSolver::Anderson

@@ -88,10 +88,14 @@ class World {
   // Benchmarks only: while set, each step copies the input of its contact solve (the bodies
   // with their free velocities and the warm start applied, and the rows) into *to, so other
   // solvers can be tried on exactly the problem a step solved. Null stops it; a copy of the
-  // world does not capture.
+  // world does not capture. The partition's inputs come with them, so that the partitioned
+  // solve (nlgs_partitioned.hpp) can be given the same problem.
   struct SolveInput {
     std::vector<SolverBody> bodies;
     std::vector<SolverRow> rows;
+    std::vector<double> body_x, row_x;
+    std::vector<std::uint8_t> body_kind;
+    double period_origin = 0.0, period_length = 0.0;
   };
   void capture_solve_input(SolveInput* to) { capture_.to = to; }
 
@@ -126,6 +130,7 @@ class World {
   void refresh_contactor_poses();
   void build_rows();
   NlgsResult solve_partitioned();
+  void fill_partition_inputs();             // body_x_, body_kind_, row_x_
   void advance_positions(double fraction);  // q += fraction dt v, x wrapped
   double kinetic_energy() const;
 

@@ -1,5 +1,7 @@
-// The hot rows of the serial accelerated solve (engine/hot_rows.hpp): which rows are marked,
+// The hot rows of the accelerated solve (engine/hot_rows.hpp): which rows are marked, when,
 // and that a solve with them solves the problem the solve without them does, deterministically.
+// The settled packing's steps pass the share rule with a fraction of 0.2, not with 0.05, so the
+// solves below take 0.2.
 #include "engine/hot_rows.hpp"
 
 #include <gtest/gtest.h>
@@ -67,7 +69,13 @@ TEST(HotRows, MarksTheLargestChangesAndTheRowsSharingABodyWithThem) {
   // Ascending, as the sweeps visit them.
   EXPECT_TRUE(std::is_sorted(hot.marked().begin(), hot.marked().end()));
 
-  // A fraction below one row of the 79 still marks the largest change, and only it.
+  // A fraction below one row of the 79 takes the largest change alone, which carries 0.8 of
+  // the whole (1 of 1.25 and the small ones), below kHotShare: nothing is marked.
+  ASSERT_LT(1.0 / 1.25, nlgs_detail::kHotShare);
+  hot.select(rows, 0.5 / double(rows.size()));
+  EXPECT_TRUE(hot.marked().empty());
+  // With the second largest change made small, it carries more: it is marked alone.
+  rows[38].rt = 1e-6;
   hot.select(rows, 0.5 / double(rows.size()));
   got = std::set<std::uint32_t>(hot.marked().begin(), hot.marked().end());
   EXPECT_EQ(got, (std::set<std::uint32_t>{3, 4, 5}));
@@ -79,6 +87,42 @@ TEST(HotRows, MarksTheLargestChangesAndTheRowsSharingABodyWithThem) {
   hot.remember(rows);
   hot.select(rows, 1.0);
   EXPECT_TRUE(hot.marked().empty());
+}
+
+// Changes spread evenly over the rows: the largest 5 % carry 5 % of the whole, and nothing is
+// marked; the same changes with one row's made large enough to carry kHotShare are.
+TEST(HotRows, ChangesSpreadOverManyRowsMarkNothing) {
+  std::vector<SolverRow> rows;
+  for (std::uint32_t i = 0; i < 100; ++i)
+    rows.push_back(row(2 * i, 2 * i + 1));
+  HotRows hot;
+  hot.reset(rows, movable(200));
+  hot.remember(rows);
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    rows[k].rn = 1.0 + 1e-3 * double(k);  // every row changes, by about as much
+  hot.select(rows, 0.05);
+  EXPECT_TRUE(hot.marked().empty());
+  // Row 50's weighed change (1e8) outweighs the others' together (about 110) a million times:
+  // it and the 4 next largest carry more than kHotShare.
+  rows[50].rn = 1e4;
+  hot.select(rows, 0.05);
+  EXPECT_EQ(hot.marked().size(), 5u);
+  EXPECT_TRUE(std::find(hot.marked().begin(), hot.marked().end(), 50u) != hot.marked().end());
+}
+
+// The maps that select: none before kHotStart, then every kHotRefresh-th.
+TEST(HotRows, SelectionsStartAtTheirFirstMapAndRepeatAtTheirInterval) {
+  using nlgs_detail::kHotRefresh;
+  using nlgs_detail::kHotStart;
+  using nlgs_detail::selects;
+  ASSERT_GT(kHotStart, 0);
+  for (int m = 0; m < kHotStart; ++m)
+    EXPECT_FALSE(selects(m)) << m;
+  EXPECT_TRUE(selects(kHotStart));
+  EXPECT_FALSE(selects(kHotStart + 1));
+  EXPECT_FALSE(selects(kHotStart + kHotRefresh - 1));
+  EXPECT_TRUE(selects(kHotStart + kHotRefresh));
+  EXPECT_TRUE(selects(kHotStart + 7 * kHotRefresh));
 }
 
 // Which bodies pass a mark on: one that can move with up to kWallRows rows, not one with more,
@@ -152,7 +196,7 @@ TEST(HotRows, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
   reference.contact_records(ref);
   ASSERT_GT(ref.size(), 300u);
   World nlgs = load(0.0, 1.666e-4, 100000, ContactSolver::Nlgs);
-  World hot = load(0.05, 1.666e-4);
+  World hot = load(0.2, 1.666e-4);
   const StepReport rn = nlgs.step();
   const StepReport rh = hot.step();
   ASSERT_TRUE(rn.converged);
@@ -171,7 +215,7 @@ TEST(HotRows, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
   }
   // Tight, it reaches the reference's motion (the velocities are unique; the forces of a
   // hyperstatic network are not).
-  World tight = load(0.05, 1e-9, 1000000);
+  World tight = load(0.2, 1e-9, 1000000);
   ASSERT_TRUE(tight.step().converged);
   EXPECT_LT(testing::velocity_error(tight, reference), 1e-6);
 }
@@ -179,7 +223,7 @@ TEST(HotRows, OneStepMatchesATightReferenceAsCloselyAsNlgs) {
 TEST(HotRows, TheSolveWithThemTakesOtherVisitsAndKeepsTheSweepCap) {
   // Wired in: the same step with and without hot rows takes another count of passes and ends
   // on other impulses.
-  World with = load(0.05, 1.666e-4), without = load(0.0, 1.666e-4);
+  World with = load(0.2, 1.666e-4), without = load(0.0, 1.666e-4);
   const StepReport rw = with.step(), ro = without.step();
   EXPECT_NE(rw.iterations, ro.iterations);
   EXPECT_NE(std::memcmp(with.bodies().velocity.data(), without.bodies().velocity.data(),
@@ -187,7 +231,7 @@ TEST(HotRows, TheSolveWithThemTakesOtherVisitsAndKeepsTheSweepCap) {
             0);
   // A step that cannot converge stops exactly at the cap, whatever the map's passes.
   for (const int cap : {13, 25, 37, 101}) {
-    World w = load(0.05, 1e-14, cap);
+    World w = load(0.2, 1e-14, cap);
     const StepReport r = w.step();
     EXPECT_FALSE(r.converged) << cap;
     EXPECT_EQ(r.iterations, cap);
@@ -195,8 +239,8 @@ TEST(HotRows, TheSolveWithThemTakesOtherVisitsAndKeepsTheSweepCap) {
 }
 
 TEST(HotRows, ManyStepsConvergeDeterministicallyAndSnapshotsKeepTheFraction) {
-  World a = load(0.05, 1.666e-4, 10000);
-  World b = load(0.05, 1.666e-4, 10000);
+  World a = load(0.2, 1.666e-4, 10000);
+  World b = load(0.2, 1.666e-4, 10000);
   const std::int64_t capped_before = a.stats().steps_not_converged;
   for (int k = 0; k < 30; ++k) {
     EXPECT_TRUE(a.step().converged) << "step " << k;
@@ -211,7 +255,7 @@ TEST(HotRows, ManyStepsConvergeDeterministicallyAndSnapshotsKeepTheFraction) {
   a.save(out);
   std::istringstream in(out.str());
   World c = World::load(in);
-  EXPECT_EQ(c.settings().hot_row_fraction, 0.05);
+  EXPECT_EQ(c.settings().hot_row_fraction, 0.2);
   // A snapshot written before the fraction existed loads without hot rows.
   const std::string path =
       std::string(GRANULAR_SOURCE_DIR) + "/tests/engine/data/anderson_cycle.snapshot";
@@ -222,6 +266,50 @@ TEST(HotRows, ManyStepsConvergeDeterministicallyAndSnapshotsKeepTheFraction) {
   const StepReport ra = a.step(), rc = c.step();
   EXPECT_EQ(ra.iterations, rc.iterations);
   EXPECT_EQ(std::memcmp(a.bodies().velocity.data(), c.bodies().velocity.data(),
+                        sizeof(Vec2) * a.bodies().size()),
+            0);
+}
+
+// On several threads each thread marks and sweeps its own strip's rows (nlgs_partitioned.hpp):
+// the same checks as on one thread, for two and three threads.
+TEST(HotRows, OnSeveralThreadsTheSolveIsWiredConvergesToTheReferenceAndKeepsTheCap) {
+  World reference = load(0.0, 1e-9, 1000000, ContactSolver::Nlgs);
+  ASSERT_TRUE(reference.step().converged);
+  for (const int threads : {2, 3}) {
+    World with = load(0.2, 1.666e-4), without = load(0.0, 1.666e-4);
+    with.set_threads(threads);
+    without.set_threads(threads);
+    const StepReport rw = with.step(), ro = without.step();
+    ASSERT_TRUE(rw.converged) << threads;
+    EXPECT_LT(rw.residual, 1.666e-4);
+    EXPECT_NE(rw.iterations, ro.iterations) << threads;
+    EXPECT_NE(std::memcmp(with.bodies().velocity.data(), without.bodies().velocity.data(),
+                          sizeof(Vec2) * with.bodies().size()),
+              0);
+    World tight = load(0.2, 1e-9, 1000000);
+    tight.set_threads(threads);
+    ASSERT_TRUE(tight.step().converged) << threads;
+    EXPECT_LT(testing::velocity_error(tight, reference), 1e-6) << threads;
+    for (const int cap : {13, 25, 37, 101}) {
+      World w = load(0.2, 1e-14, cap);
+      w.set_threads(threads);
+      const StepReport r = w.step();
+      EXPECT_FALSE(r.converged) << threads << " threads, cap " << cap;
+      EXPECT_EQ(r.iterations, cap) << threads << " threads";
+    }
+  }
+  // Deterministic for a given thread count.
+  World a = load(0.2, 1.666e-4, 10000), b = load(0.2, 1.666e-4, 10000);
+  a.set_threads(2);
+  b.set_threads(2);
+  for (int k = 0; k < 30; ++k) {
+    EXPECT_TRUE(a.step().converged) << "step " << k;
+    b.step();
+  }
+  EXPECT_EQ(std::memcmp(a.bodies().velocity.data(), b.bodies().velocity.data(),
+                        sizeof(Vec2) * a.bodies().size()),
+            0);
+  EXPECT_EQ(std::memcmp(a.bodies().position.data(), b.bodies().position.data(),
                         sizeof(Vec2) * a.bodies().size()),
             0);
 }

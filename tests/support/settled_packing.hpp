@@ -38,10 +38,8 @@ inline std::string settled_packing(std::uint64_t seed, int steps, int grains = 3
   return out.str();
 }
 
-// RMS of the force differences over the RMS force, contact by contact (the same contacts: the
-// same state was stepped).
 // A world loaded from such a snapshot, solving with `solver` to `tolerance` under `cap` passes
-// (and the serial accelerated solve's hot rows, engine/hot_rows.hpp, at `hot_rows`).
+// (and the accelerated solve's hot rows, engine/hot_rows.hpp, at `hot_rows`).
 inline World load_settled(const std::string& bytes, ContactSolver solver, double tolerance, int cap,
                           double hot_rows = 0.0) {
   std::istringstream in(bytes);
@@ -55,6 +53,8 @@ inline World load_settled(const std::string& bytes, ContactSolver solver, double
   return w;
 }
 
+// RMS of the force differences over the RMS force, contact by contact (the same contacts: the
+// same state was stepped).
 inline double force_error(const std::vector<ContactRecord>& got,
                           const std::vector<ContactRecord>& ref) {
   EXPECT_EQ(got.size(), ref.size());
