@@ -46,18 +46,19 @@ int main(int argc, char** argv) {
   app.add_option("--method", method, "Contact solve: nlgs or anderson")
       ->check(CLI::IsMember({"nlgs", "anderson"}))
       ->capture_default_str();
-  double hot_rows = 0.0;
-  app.add_option("--hot-rows", hot_rows,
-                 "Settings::hot_row_fraction of the accelerated solve (engine/hot_rows.hpp)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
+  double hot_rows = Settings{}.hot_row_fraction;
+  auto* hot_option =
+      app.add_option("--hot-rows", hot_rows,
+                     "Settings::hot_row_fraction of the accelerated solve (engine/hot_rows.hpp)")
+          ->check(CLI::Range(0.0, 1.0))
+          ->capture_default_str();
   int block_rows = Settings{}.sweep_block_rows;
   app.add_option("--block-rows", block_rows,
                  "Settings::sweep_block_rows (0: unblocked; engine/nlgs.hpp)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  if (hot_rows > 0.0 && method != "anderson") {
+  if (hot_option->count() > 0 && hot_rows > 0.0 && method != "anderson") {
     spdlog::error("--hot-rows {} needs --method anderson (NLGS has no hot rows)", hot_rows);
     return 2;
   }

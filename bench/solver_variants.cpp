@@ -339,14 +339,10 @@ int run(int argc, char** argv) {
       {"anderson 5, omega 0.8", 1.0, 5, -1, 0.8},
       {"anderson 5, omega 1.2", 1.0, 5, -1, 1.2},
       {"anderson 5, omega 1.4", 1.0, 5, -1, 1.4},
-      {"anderson 5, hot 0.02", 1.0, 5, -1, 1.0, 0.02},
-      {"anderson 5, hot 0.05", 1.0, 5, -1, 1.0, 0.05},
-      {"anderson 5, hot 0.1", 1.0, 5, -1, 1.0, 0.1},
       {"anderson 5 unblocked, hot 0.02", 1.0, 5, 0, 1.0, 0.02},
       {"anderson 5 unblocked, hot 0.05", 1.0, 5, 0, 1.0, 0.05},
       {"anderson 5 unblocked, hot 0.1", 1.0, 5, 0, 1.0, 0.1},
       {"anderson 3 unblocked, hot 0.05", 1.0, 3, 0, 1.0, 0.05},
-      {"anderson 3, hot 0.05", 1.0, 3, -1, 1.0, 0.05},
   };
   if (problems > 0) {
     if (thread_counts.size() != 1) {

@@ -16,7 +16,8 @@ class SerialTeam {
       : bodies_(bodies),
         rows_(rows),
         omega_(settings.relaxation),
-        block_(nlgs_detail::sweeps_blocked(rows.size(), settings)
+        // With hot rows the pair is unblocked (hot_rows.hpp says why).
+        block_(!hot && nlgs_detail::sweeps_blocked(rows.size(), settings)
                    ? static_cast<std::size_t>(settings.sweep_block_rows)
                    : 0),
         settings_(settings),

@@ -64,12 +64,14 @@ struct Settings {
   // The blocked schedule of the serial sweeps (nlgs.hpp): a solve on one thread with more rows
   // than this cuts them into blocks of at most this many and sweeps each block forward and
   // backward before the next. 0 sweeps every row in turn. The partitioned solve on several
-  // threads does not block (nlgs_partitioned.hpp says why).
+  // threads does not block (nlgs_partitioned.hpp says why), nor does the accelerated solve with
+  // hot rows (hot_rows.hpp).
   int sweep_block_rows = 4000;
   // The accelerated solve's hot rows (hot_rows.hpp): each map adds sweeps over the rows whose
   // impulses changed the most, this fraction of them and their neighbours (on several threads,
-  // of each thread's strip: nlgs_partitioned.hpp). 0 leaves them out; NLGS does not use it.
-  double hot_row_fraction = 0.0;
+  // of each thread's strip: nlgs_partitioned.hpp), where those changes are concentrated. 0
+  // leaves them out; NLGS does not use it.
+  double hot_row_fraction = 0.05;
 
   FrictionTable friction{0.4};
   Vec2 gravity{0.0, 0.0};

@@ -191,6 +191,7 @@ World World::load(std::istream& in) {
   }
   s.sweep_block_rows = 0;
   if (version >= 5) r.pod(s.sweep_block_rows);
+  s.hot_row_fraction = 0.0;  // a run saved before hot rows existed goes on without them
   if (version >= 6) r.pod(s.hot_row_fraction);
   if (version >= 3) s.validate();
   int n = 0;

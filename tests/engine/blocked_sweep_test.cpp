@@ -42,6 +42,7 @@ World load(const Solve& o) {
   Settings s = w.settings();
   s.solver = o.solver;
   s.sweep_block_rows = o.block;
+  s.hot_row_fraction = 0.0;  // the accelerated solve with hot rows does not block
   s.tolerance = o.tolerance;
   s.max_iterations = o.cap;
   w.set_settings(s);

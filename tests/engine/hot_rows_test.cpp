@@ -314,8 +314,39 @@ TEST(HotRows, OnSeveralThreadsTheSolveIsWiredConvergesToTheReferenceAndKeepsTheC
             0);
 }
 
+// With hot rows the serial accelerated solve sweeps unblocked whatever the block size: the same
+// step, bit for bit, with blocks of 100 rows and without.
+TEST(HotRows, TheSolveWithThemIgnoresTheBlockSize) {
+  World blocked = load(0.2, 1.666e-4), unblocked = load(0.2, 1.666e-4);
+  Settings s = blocked.settings();
+  ASSERT_EQ(s.solver, ContactSolver::Anderson);
+  s.sweep_block_rows = 100;
+  blocked.set_settings(s);
+  s.sweep_block_rows = 0;
+  unblocked.set_settings(s);
+  const StepReport rb = blocked.step(), ru = unblocked.step();
+  ASSERT_GT(ru.contacts, 2 * 100);  // several blocks' worth
+  EXPECT_EQ(rb.iterations, ru.iterations);
+  EXPECT_EQ(std::memcmp(blocked.bodies().velocity.data(), unblocked.bodies().velocity.data(),
+                        sizeof(Vec2) * blocked.bodies().size()),
+            0);
+  // Without them the block size matters (the schedule is on).
+  World b0 = load(0.0, 1.666e-4), u0 = load(0.0, 1.666e-4);
+  Settings t = b0.settings();
+  t.sweep_block_rows = 100;
+  b0.set_settings(t);
+  t.sweep_block_rows = 0;
+  u0.set_settings(t);
+  b0.step();
+  u0.step();
+  EXPECT_NE(std::memcmp(b0.bodies().velocity.data(), u0.bodies().velocity.data(),
+                        sizeof(Vec2) * b0.bodies().size()),
+            0);
+}
+
 TEST(HotRows, SettingsRefuseAFractionOutsideZeroToOne) {
   Settings s;
+  EXPECT_GT(s.hot_row_fraction, 0.0);  // new runs have them
   for (const double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
     s.hot_row_fraction = bad;
     try {
