@@ -58,7 +58,7 @@ inline constexpr int kWallRows = 64;
 inline constexpr int kHotStart = 20;
 // A selection whose marked changes carry less than this share of the whole change marks
 // nothing: the map goes without hot sweeps until the next selection.
-inline constexpr double kHotShare = 0.95;
+inline constexpr double kHotShare = 0.9;
 
 // Whether map `map` (counted from 0 in a solve) selects.
 inline bool selects(int map) {
