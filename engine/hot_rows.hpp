@@ -32,13 +32,18 @@
 // every packing (the warm start's errors at new and lost contacts) and a solve that converges
 // in a few dozen maps loses to the extra sweeps.
 //
-// Measured (bench/solver_variants.cpp --same-problems, one thread; docs/performance.md,
-// "Contact solve"): unblocked with a fraction of 0.05, a solve of the benchmarks' packings of
-// elongated grains took 0.56-0.75 of the default's time at 4 000 grains and 0.47-0.65 at
-// 10 000 (9.5-12.7 times below NLGS); within the noise at 1 000 grains; on 1 000 disks about
-// twice the default's time (three times its passes), which is why it is off by default. The values
-// below were chosen from fractions 0.01 to 0.1, 2 to 10 sweeps, and a selection on every map, every
-// 5 to 30 maps or once a step (once a step: twice the passes; every map: the selection's own cost).
+// Measured (bench/solver_variants.cpp --same-problems, 20 recorded problems a packing;
+// docs/performance.md, "Contact solve"), a fraction of 0.05 against the accelerated solve
+// without hot rows (blocked, as it was the default): on one thread 1 000 disks the same solves
+// (no selection passes the share rule), 1 000 grains 118 passes against 128, 4 000 grains 468
+// against 774 (0.71-0.92 of the time), 10 000 grains 400 against 758 (0.48-0.57 of the time,
+// 11.4 times below NLGS); on two threads 4 000 grains 523 against 684, 10 000 grains 471 against
+// 608. Without the two rules above the 1 000 disks took 2.9 times the passes (531 against 181
+// over 40 problems) and 1 000 grains 15-20 % more. The values were chosen from fractions 0.01 to 0.1, 2 to 10 sweeps, a selection on every
+// map, every 5 to 30 maps or once a step (once a step: twice the passes; every map: the
+// selection's own cost), first selections at maps 0 to 100 and shares 0.9 to 0.99. Tried and
+// not kept: hot rows on the partitioned solve's interface and rest rows too (one more meeting a
+// map, 510 and 508 passes against 520 at 10 000 grains on two threads).
 #pragma once
 
 #include <cstddef>
