@@ -23,9 +23,9 @@ Settings study_settings() {
 }
 
 const BoxScene& dense_sheared_packing(const PackingSpec& spec) {
-  using Key = std::tuple<int, double, double, double>;
+  using Key = std::tuple<int, double, double, double, bool>;
   static std::map<Key, std::unique_ptr<BoxScene>> cache;
-  const Key key{spec.grains, spec.size_span, spec.lambda_max, spec.friction};
+  const Key key{spec.grains, spec.size_span, spec.lambda_max, spec.friction, spec.case_b};
   if (auto it = cache.find(key); it != cache.end()) return *it->second;
 
   // Prepared packings are kept on disk between runs (a 10 000-grain one takes minutes);
@@ -36,7 +36,7 @@ const BoxScene& dense_sheared_packing(const PackingSpec& spec) {
   const std::filesystem::path dir = dir_env ? dir_env : "/tmp/granular-bench-cache";
   std::ostringstream file_name;
   file_name << "packing-v" << kPreparation << "-n" << spec.grains << "-S" << spec.size_span << "-l"
-            << spec.lambda_max << "-mu" << spec.friction << ".world";
+            << spec.lambda_max << "-mu" << spec.friction << (spec.case_b ? "-B" : "") << ".world";
   const std::filesystem::path file = dir / file_name.str();
   if (std::ifstream in(file, std::ios::binary); in) {
     try {
@@ -61,6 +61,7 @@ const BoxScene& dense_sheared_packing(const PackingSpec& spec) {
   o.size_span = spec.size_span;
   o.lambda_max = spec.lambda_max;
   o.friction = spec.friction;
+  o.elongation_falls = spec.case_b;
   // Settling under a weak gravity (every row falls at once, instead of waiting for the top
   // wall to push a compaction front down) with a loose tolerance: only the final packing
   // matters, not how it got there. Then gravity off, and the study's tolerance under the wall
@@ -85,8 +86,9 @@ const BoxScene& dense_sheared_packing(const PackingSpec& spec) {
   w.set_dof(scene->top, kX, DofMode::Imposed, 1e-3 * h);
   for (int s = 0; s < 200; ++s)
     w.step();
-  spdlog::info("prepared {} grains (lambda up to {}): nu {:.4f}, {} contacts, {:.1f} s",
-               spec.grains, spec.lambda_max, solid_fraction(*scene), w.contact_count(),
+  spdlog::info("prepared {} grains (lambda up to {}{}): nu {:.4f}, {} contacts, {:.1f} s",
+               spec.grains, spec.lambda_max, spec.case_b ? ", on the smallest" : "",
+               solid_fraction(*scene), w.contact_count(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

@@ -10,6 +10,7 @@ struct PackingSpec {
   double size_span = 0.5;
   double lambda_max = 5.0;  // 1 gives a disks-only packing
   double friction = 0.4;
+  bool case_b = false;  // the elongation falls with size (large grains round) instead of growing
 };
 
 // A packing of spec.grains grains compressed under pressure 1 between walls (periodic in x),

@@ -3,7 +3,7 @@
 //
 //   ./build/bench/paper_run_estimate --dt 2e-3 --tol 1.666e-4 --cap 10000 --threads 2
 //   ./build/bench/paper_run_estimate --method anderson --threads 2
-//   ./build/bench/paper_run_estimate --method anderson --threads 1 --hot-rows 0.05 --block-rows 0
+//   ./build/bench/paper_run_estimate --method anderson --threads 2 --hot-rows 0
 //
 // The packing is the benchmarks' (bench/dense_packing.hpp: S = 0.5, elongation 1 to 5 growing
 // with size, mu 0.4, sheared at I = 1e-3), prepared once and cached. The shear rate is
@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <string>
 
 #include "bench/dense_packing.hpp"
 
@@ -84,12 +85,20 @@ int main(int argc, char** argv) {
   }
   const double per_step = seconds / steps;
   const double total_steps = strain / (inertial * dt);
+  // What applies: NLGS has no hot rows; the accelerated solve with them, and any solve on several
+  // threads, sweeps unblocked.
+  const bool hot = method == "anderson" && hot_rows > 0.0;
+  char hot_text[32] = "off";
+  if (hot) std::snprintf(hot_text, sizeof hot_text, "%g", hot_rows);
+  const std::string block_text = (hot || threads > 1 || block_rows == 0)
+                                     ? std::string("unblocked")
+                                     : "in blocks of " + std::to_string(block_rows) + " rows";
   std::printf(
-      "%d grains, %s, dt %.3g, tol %.3g, cap %d, hot rows %g, blocks of %d rows, %d thread(s): "
+      "%d grains, %s, dt %.3g, tol %.3g, cap %d, hot rows %s, sweeps %s, %d thread(s): "
       "%.3f s/step, %.0f sweeps/step, %.0f %% of the measured steps at the cap; %.3g steps to "
       "strain %.3g at I %.3g: %.1f h (%.1f days)\n",
-      grains, method.c_str(), dt, tol, cap, hot_rows, block_rows, threads, per_step, sweeps / steps,
-      100.0 * capped / steps, total_steps, strain, inertial, per_step * total_steps / 3600.0,
-      per_step * total_steps / 86400.0);
+      grains, method.c_str(), dt, tol, cap, hot_text, block_text.c_str(), threads, per_step,
+      sweeps / steps, 100.0 * capped / steps, total_steps, strain, inertial,
+      per_step * total_steps / 3600.0, per_step * total_steps / 86400.0);
   return 0;
 }

@@ -279,6 +279,10 @@ int run(int argc, char** argv) {
   int grains = 1000, steps = 20;
   double lambda_max = 5.0, tol = 1.666e-4;
   app.add_option("--grains", grains, "Grains of the packing")->capture_default_str();
+  bool case_b = false;
+  app.add_flag("--case-b", case_b,
+               "The elongation falls with size (large grains round, the study's case B) instead "
+               "of growing");
   app.add_option("--lambda-max", lambda_max, "Largest elongation (1: disks)")
       ->capture_default_str();
   app.add_option("--steps", steps, "Steps measured per variant")
@@ -320,7 +324,7 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
 
-  const BoxScene& cached = bench::dense_sheared_packing({grains, 0.5, lambda_max});
+  const BoxScene& cached = bench::dense_sheared_packing({grains, 0.5, lambda_max, 0.4, case_b});
   const BoxScene prepared = order.empty() ? cached : renumbered(cached, order);
   const std::vector<Variant> variants = {
       {"nlgs, warm 1", 1.0},
@@ -352,7 +356,8 @@ int run(int argc, char** argv) {
       throw std::invalid_argument("--same-problems solves on one thread count; --threads " + given +
                                   " names " + std::to_string(thread_counts.size()));
     }
-    std::printf("%d grains, lambda up to %g, tolerance %g\n", grains, lambda_max, tol);
+    std::printf("%d grains, lambda up to %g%s, tolerance %g\n", grains, lambda_max,
+                case_b ? " on the smallest (case B)" : "", tol);
     same_problems(prepared, variants, only, problems, tol, block_rows, each, !no_reference,
                   thread_counts.front());
     return 0;

@@ -16,10 +16,11 @@
 // The Team a member runs with provides:
 //   SolverBody* bodies();  SolverRow* rows();
 //   int sweep_pair();               // the map G: a forward and a backward sweep of every row
-//                                   // (nlgs.hpp's blocked ones, for a blocked solve; with the
-//                                   // serial solve's hot rows, hot_rows.hpp, its sweeps over
-//                                   // them too); returns the row passes it took
-//   int pair_passes();              // the most row passes sweep_pair can take
+//                                   // (nlgs.hpp's blocked ones, for a blocked solve; with hot
+//                                   // rows, hot_rows.hpp, their sweeps too); returns the row
+//                                   // passes it took, the same on every member
+//   int pair_passes();              // the most row passes sweep_pair can take (an upper bound,
+//                                   // the same on every member)
 //   void sweep_pass(bool forward);  // one unblocked sweep (the last ones under the cap)
 //   void own_rows(F f);             // f(lo, hi) over this member's rows, no meeting
 //   void own_rows_by_group(F f);    // the same, group by group with the sweep's meetings, then

@@ -26,7 +26,8 @@ BoxScene build_box_scene(const BoxSceneOptions& o, Settings settings) {
   const double dmin = 1.0 - o.size_span, dmax = 1.0 + o.size_span;
   auto lambda_of = [&](double d) {
     if (dmax == dmin) return o.lambda_min;
-    return o.lambda_min + (d - dmin) / (dmax - dmin) * (o.lambda_max - o.lambda_min);
+    const double u = (d - dmin) / (dmax - dmin);
+    return o.lambda_min + (o.elongation_falls ? 1.0 - u : u) * (o.lambda_max - o.lambda_min);
   };
   // Uniform by area: the number density of sizes is proportional to 1 / area(d). Rejection
   // against the largest value of 1 / area on the size range.
@@ -49,7 +50,17 @@ BoxScene build_box_scene(const BoxSceneOptions& o, Settings settings) {
 
   // Period from the expected packed height (solid fraction about 0.8).
   const double packed_height = std::sqrt(area / 0.8 / o.aspect);
-  const double period = std::max(o.aspect * packed_height, 2.5 * (dmax * o.lambda_max + 0.5));
+  // At least 2.5 longest grains; growing, the longest is the largest grain, falling it is the
+  // longest of d lambda(d) over the sizes.
+  double longest = dmax * o.lambda_max;
+  if (o.elongation_falls) {
+    longest = 0.0;
+    for (int i = 0; i <= 64; ++i) {
+      const double d = dmin + (dmax - dmin) * i / 64.0;
+      longest = std::max(longest, d * lambda_of(d));
+    }
+  }
+  const double period = std::max(o.aspect * packed_height, 2.5 * (longest + 0.5));
   settings.period_origin = 0.0;
   settings.period_length = period;
   settings.friction = FrictionTable(o.friction);

@@ -20,6 +20,9 @@ struct BoxSceneOptions {
   double size_span = 0.5;  // S
   double lambda_min = 1.0;
   double lambda_max = 5.0;
+  // The elongation grows linearly with the size from lambda_min to lambda_max (the study's
+  // case A, large grains elongated); true makes it fall instead (case B, large grains round).
+  bool elongation_falls = false;
   double friction = 0.4;
   double pressure = 1.0;
   double aspect = 1.0;           // period length / expected packed height

@@ -1,6 +1,7 @@
 #include "engine/hot_rows.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "engine/nlgs_kernel.hpp"
 
@@ -27,6 +28,8 @@ void HotRows::reset(std::span<const SolverRow> rows, std::span<const SolverBody>
   }
   before_.resize(2 * n);
   change_.resize(n);
+  order_.resize(n);
+  hot_.reserve(n);  // select() allocates nothing (it may run inside a team's job)
   row_mark_.resize(n);
   body_mark_.resize(nb);
   hot_.clear();
@@ -42,23 +45,25 @@ void HotRows::select(std::span<const SolverRow> rows, double fraction) {
   hot_.clear();
   if (n == 0 || !(fraction > 0.0)) return;
   fraction = std::min(fraction, 1.0);
+  double total = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const double dn = rows[k].rn - before_[2 * k], dt = rows[k].rt - before_[2 * k + 1];
     change_[k] = rows[k].w.nn * dn * dn + rows[k].w.tt * dt * dt;
+    total += change_[k];
   }
+  // Nothing changed, or a change is not finite (the ranking below needs an order).
+  if (!(total > 0.0) || !std::isfinite(total)) return;
   // The threshold: the change ranked at 1 - fraction.
-  order_.assign(change_.begin(), change_.end());
+  std::copy(change_.begin(), change_.end(), order_.begin());
   const auto q = std::min(n - 1, static_cast<std::size_t>(double(n) * (1.0 - fraction)));
   std::nth_element(order_.begin(), order_.begin() + std::ptrdiff_t(q), order_.end());
   const double threshold = order_[q];
   // Hot sweeps pay where the change is concentrated; where the largest rows carry less than
   // kHotShare of it, the map goes without them until the next selection.
-  double total = 0.0, top = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    total += change_[k];
+  double top = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
     if (change_[k] >= threshold) top += change_[k];
-  }
-  if (!(top >= kHotShare * total) || !(total > 0.0)) return;
+  if (!(top >= kHotShare * total)) return;
   std::fill(body_mark_.begin(), body_mark_.end(), std::uint8_t(0));
   for (std::size_t k = 0; k < n; ++k)
     if (change_[k] > 0.0 && change_[k] >= threshold)

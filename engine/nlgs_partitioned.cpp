@@ -415,14 +415,7 @@ NlgsResult PartitionedNlgs::solve(std::span<SolverBody> bodies, std::span<Solver
   partial_.resize(2 * std::size_t(T));
   partial_sums_.resize(2 * std::size_t(T) * Member::kSumStride);
   const bool with_hot = anderson && settings.hot_row_fraction > 0.0;
-  if (with_hot) {
-    hot_.resize(std::size_t(T));
-    for (int t = 0; t < T; ++t) {
-      const std::size_t lo = group_start_[std::size_t(t)], hi = group_start_[std::size_t(t) + 1];
-      hot_[std::size_t(t)].reset(std::span<const SolverRow>(work_rows_.data() + lo, hi - lo),
-                                 work_bodies_);
-    }
-  }
+  if (with_hot) hot_.resize(std::size_t(T));
   const Member::Shared shared{team_,
                               work_bodies_.data(),
                               work_rows_.data(),
@@ -435,6 +428,12 @@ NlgsResult PartitionedNlgs::solve(std::span<SolverBody> bodies, std::span<Solver
                               settings,
                               with_hot ? hot_.data() : nullptr};
   team_.run([&](int t) {
+    // Each member prepares its own strip's hot rows (it reads the rows and bodies only).
+    if (with_hot) {
+      const std::size_t lo = group_start_[std::size_t(t)], hi = group_start_[std::size_t(t) + 1];
+      hot_[std::size_t(t)].reset(std::span<const SolverRow>(work_rows_.data() + lo, hi - lo),
+                                 work_bodies_);
+    }
     Member member(shared, t);
     const NlgsResult res =
         anderson ? anderson_detail::iterate(member, anderson_, settings) : member.nlgs();

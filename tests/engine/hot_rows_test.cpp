@@ -229,12 +229,22 @@ TEST(HotRows, TheSolveWithThemTakesOtherVisitsAndKeepsTheSweepCap) {
   EXPECT_NE(std::memcmp(with.bodies().velocity.data(), without.bodies().velocity.data(),
                         sizeof(Vec2) * with.bodies().size()),
             0);
-  // A step that cannot converge stops exactly at the cap, whatever the map's passes.
-  for (const int cap : {13, 25, 37, 101}) {
-    World w = load(0.2, 1e-14, cap);
+  // A step that cannot converge stops exactly at the cap, whatever the map's passes: caps
+  // before the first selection (2 kHotStart passes) and after it, where the hot sweeps run
+  // (the impulses then differ from those of the same cap without them; before it they differ
+  // too, by the last passes under the cap, plain sweeps for the map's larger bound).
+  const int first = 2 * nlgs_detail::kHotStart;
+  for (const int cap : {13, first - 3, first + 7, first + 23, first + 61, first + 117}) {
+    World w = load(0.2, 1e-14, cap), plain = load(0.0, 1e-14, cap);
     const StepReport r = w.step();
     EXPECT_FALSE(r.converged) << cap;
     EXPECT_EQ(r.iterations, cap);
+    plain.step();
+    const bool same = std::memcmp(w.bodies().velocity.data(), plain.bodies().velocity.data(),
+                                  sizeof(Vec2) * w.bodies().size()) == 0;
+    if (cap > first + 2 * nlgs_detail::kHotRefresh) {
+      EXPECT_FALSE(same) << cap;
+    }
   }
 }
 
@@ -290,7 +300,8 @@ TEST(HotRows, OnSeveralThreadsTheSolveIsWiredConvergesToTheReferenceAndKeepsTheC
     tight.set_threads(threads);
     ASSERT_TRUE(tight.step().converged) << threads;
     EXPECT_LT(testing::velocity_error(tight, reference), 1e-6) << threads;
-    for (const int cap : {13, 25, 37, 101}) {
+    const int first = 2 * nlgs_detail::kHotStart;
+    for (const int cap : {13, first + 7, first + 23, first + 61, first + 117}) {
       World w = load(0.2, 1e-14, cap);
       w.set_threads(threads);
       const StepReport r = w.step();

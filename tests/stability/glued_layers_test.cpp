@@ -86,7 +86,8 @@ TEST_P(GluedLayers, SampleWithAGrainSpanningItNeverBlowsUpSilently) {
   SimpleShear run(p);
   const CompressionReport c = run.compress();
   // Its period would shrink below twice its longest grain (8 long), where it is held: the
-  // compression ends at that floor or within 2 % of it. Most trajectories are held there until
+  // compression ends at that floor or within 2 % of it (the 2 % from the one trajectory that
+  // ends above the floor, 1.2 % above it). Most trajectories are held there until
   // the compression's step limit; some meet the criteria after a while at the floor, one
   // (Anderson at 1e-3, with hot rows) just above it (16.92 against 16.72) without touching it.
   std::printf("[glued] compression: %s, period %.4f (floor %.4f, held %lld of %lld steps)\n",
@@ -95,6 +96,13 @@ TEST_P(GluedLayers, SampleWithAGrainSpanningItNeverBlowsUpSilently) {
   EXPECT_GE(c.period, run.period_floor() * (1.0 - 1e-12));
   EXPECT_LT(c.period, 1.02 * run.period_floor());
   EXPECT_TRUE(c.reached || run.period_floor_steps() > 0);
+  // Held at the floor, run health says so.
+  if (run.period_floor_steps() > 0) {
+    bool warned = false;
+    for (const HealthIssue& i : run.health().issues())
+      warned = warned || i.check == "period_floor";
+    EXPECT_TRUE(warned);
+  }
   EXPECT_FALSE(c.stopped);
   // The case still is what it was built to be: a grain touching a wall reaches the other
   // layer, and is left free.
