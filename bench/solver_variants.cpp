@@ -11,6 +11,9 @@
 //
 //   ./build/bench/solver_variants --grains 4000 --steps 10 --only "warm 1" --threads 1,2
 //
+// The packing's elongation grows with size (the study's case A; --lambda-max 1: disks);
+// --case-b takes one whose elongation falls with size instead (large grains round).
+//
 // --order rebuilds the packing with its grains numbered in another order first (random, by x
 // or y, in bands, along a Hilbert curve: the sweep visits contacts in their bodies' order),
 // and --no-reference skips the reference solve below:

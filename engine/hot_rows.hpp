@@ -38,12 +38,15 @@
 // (no selection passes the share rule), 1 000 grains 118 passes against 128, 4 000 grains 468
 // against 774 (0.71-0.92 of the time), 10 000 grains 400 against 758 (0.48-0.57 of the time,
 // 11.4 times below NLGS); on two threads 4 000 grains 523 against 684, 10 000 grains 471 against
-// 608. Without the two rules above the 1 000 disks took 2.9 times the passes (531 against 181
-// over 40 problems) and 1 000 grains 15-20 % more. The values were chosen from fractions 0.01 to 0.1, 2 to 10 sweeps, a selection on every
-// map, every 5 to 30 maps or once a step (once a step: twice the passes; every map: the
-// selection's own cost), first selections at maps 0 to 100 and shares 0.9 to 0.99. Tried and
-// not kept: hot rows on the partitioned solve's interface and rest rows too (one more meeting a
-// map, 510 and 508 passes against 520 at 10 000 grains on two threads).
+// 608; case B's packings (elongation falling with size) 177 against 207 at 1 000 grains, 317
+// against 445 at 4 000, and on two threads 382 against 349 (the one loss measured). Without the
+// two rules above the 1 000 disks took 2.9 times the passes (531 against 181
+// over 40 problems) and 1 000 grains 15-20 % more. The values were chosen from fractions 0.01 to
+// 0.1, 2 to 10 sweeps, a selection on every map, every 5 to 30 maps or once a step (once a step:
+// twice the passes; every map: the selection's own cost), first selections at maps 0 to 100 and
+// shares 0.9 to 0.99. Tried and not kept: hot rows on the partitioned solve's interface and rest
+// rows too (one more meeting a map, 510 and 508 passes against 520 at 10 000 grains on two
+// threads).
 #pragma once
 
 #include <cstddef>
