@@ -3,7 +3,7 @@
 //
 //   ./build/bench/paper_run_estimate --dt 2e-3 --tol 1.666e-4 --cap 10000 --threads 2
 //   ./build/bench/paper_run_estimate --method anderson --threads 2
-//   ./build/bench/paper_run_estimate --method anderson --threads 2 --hot-rows 0
+//   ./build/bench/paper_run_estimate --method anderson --threads 2 --hot-rows 0.05
 //
 // The packing is the benchmarks' (bench/dense_packing.hpp: S = 0.5, elongation 1 to 5 growing
 // with size, mu 0.4, sheared at I = 1e-3), prepared once and cached. The shear rate is

@@ -70,8 +70,9 @@ struct Settings {
   // The accelerated solve's hot rows (hot_rows.hpp): each map adds sweeps over the rows whose
   // impulses changed the most, this fraction of them and their neighbours (on several threads,
   // of each thread's strip: nlgs_partitioned.hpp), where those changes are concentrated. 0
-  // leaves them out; NLGS does not use it.
-  double hot_row_fraction = 0.05;
+  // leaves them out; NLGS does not use it. Off by default: on, three of the study's tests ended
+  // otherwise (docs/performance.md, "When hot rows pay").
+  double hot_row_fraction = 0.0;
 
   FrictionTable friction{0.4};
   Vec2 gravity{0.0, 0.0};

@@ -357,7 +357,7 @@ TEST(HotRows, TheSolveWithThemIgnoresTheBlockSize) {
 
 TEST(HotRows, SettingsRefuseAFractionOutsideZeroToOne) {
   Settings s;
-  EXPECT_GT(s.hot_row_fraction, 0.0);  // new runs have them
+  EXPECT_EQ(s.hot_row_fraction, 0.0);  // off unless asked for
   for (const double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
     s.hot_row_fraction = bad;
     try {
