@@ -34,7 +34,7 @@
 //
 // Measured (bench/solver_variants.cpp --same-problems, 20 recorded problems a packing;
 // docs/performance.md, "Contact solve"), a fraction of 0.05 against the accelerated solve
-// without hot rows (blocked, as it was the default): on one thread 1 000 disks the same solves
+// without hot rows (blocked, the default): on one thread 1 000 disks the same solves
 // (no selection passes the share rule), 1 000 grains 118 passes against 128, 4 000 grains 468
 // against 774 (0.71-0.92 of the time), 10 000 grains 400 against 758 (0.48-0.57 of the time,
 // 11.4 times below NLGS); on two threads 4 000 grains 523 against 684, 10 000 grains 471 against
