@@ -323,7 +323,7 @@ int run(int argc, char** argv) {
   int problems = 0;
   app.add_option("--same-problems", problems,
                  "Record the problems of this many steps of the study's solve and solve each "
-                 "with every variant from the same start (one thread)")
+                 "with every variant from the same start (on the one count of --threads)")
       ->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
 

@@ -65,12 +65,11 @@ void HotRows::select(std::span<const SolverRow> rows, double fraction) {
     if (change_[k] >= threshold) top += change_[k];
   if (!(top >= kHotShare * total)) return;
   std::fill(body_mark_.begin(), body_mark_.end(), std::uint8_t(0));
-  for (std::size_t k = 0; k < n; ++k)
-    if (change_[k] > 0.0 && change_[k] >= threshold)
-      body_mark_[rows[k].ba] = body_mark_[rows[k].bb] = 1;
-  std::fill(row_mark_.begin(), row_mark_.end(), std::uint8_t(0));
-  for (std::size_t k = 0; k < n; ++k)
-    if (change_[k] > 0.0 && change_[k] >= threshold) row_mark_[k] = 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool seed = change_[k] > 0.0 && change_[k] >= threshold;
+    row_mark_[k] = seed;
+    if (seed) body_mark_[rows[k].ba] = body_mark_[rows[k].bb] = 1;
+  }
   for (std::size_t i = 0; i < nb; ++i) {
     if (!body_mark_[i] || !spreads_[i]) continue;
     for (std::uint32_t j = start_[i]; j < start_[i + 1]; ++j)
